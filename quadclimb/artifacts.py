@@ -1,0 +1,205 @@
+"""Versioned, atomic reads and writes of every artifact (DESIGN.md "Artifacts").
+
+Artifacts are plain files a person can read and diff: YAML or JSON for parameters, value weights,
+labels and plans, `.npz` (never pickle) for long numeric arrays. Each carries a schema version,
+its kind, and a provenance block (the command and seed that made it, hashes of the configs it used,
+the package version). Every write goes to a temporary file in the target's folder and is renamed
+into place, so an interrupted run leaves either the old file or the new one, never half of one.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shlex
+import sys
+import tempfile
+from collections.abc import Mapping
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from quadclimb import __version__
+
+SCHEMA_VERSION = 1
+
+
+class ArtifactError(Exception):
+    """An artifact that cannot be used: wrong kind or schema, corrupt, or made from other configs.
+
+    `str()` is one line naming the file, the key and what was expected, like `ConfigError`.
+    """
+
+    def __init__(self, file: str | Path, key: str, expected: str):
+        self.file, self.key, self.expected = str(file), key, expected
+        super().__init__(f"{self.file}: {key}: expected {expected}")
+
+
+def sha256_file(path: str | Path) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def current_command() -> str:
+    """The command line of this process, as a person would type it again."""
+    argv = list(sys.argv)
+    if argv and argv[0].endswith(("quadclimb", "cli.py", "__main__.py")):
+        argv[0] = "quadclimb"
+    return shlex.join(argv)
+
+
+def provenance(
+    command: str | None = None,
+    seed: int | None = None,
+    configs: Mapping[str, str | Path] | None = None,
+    **extra: Any,
+) -> dict[str, Any]:
+    """The block that says how an artifact was made. `configs` maps a role ("obstacle",
+    "tasks", ...) to the file used; each is recorded with its sha256."""
+    block: dict[str, Any] = {
+        "command": command if command is not None else current_command(),
+        "seed": seed,
+        "package_version": __version__,
+        "created_utc": datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
+        "configs": {
+            role: {"path": _display_path(p), "sha256": sha256_file(p)} for role, p in (configs or {}).items()
+        },
+    }
+    block.update(extra)
+    return block
+
+
+def _display_path(path: str | Path) -> str:
+    """Paths inside the repository are recorded relative to it, so artifacts do not name one
+    machine's checkout."""
+    from quadclimb.robot import PACKAGE_ROOT
+
+    resolved = Path(path).resolve()
+    try:
+        return str(resolved.relative_to(PACKAGE_ROOT))
+    except ValueError:
+        return str(resolved)
+
+
+def atomic_write_bytes(path: str | Path, data: bytes) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as handle:
+            handle.write(data)
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+def atomic_write_text(path: str | Path, text: str) -> Path:
+    return atomic_write_bytes(path, text.encode("utf-8"))
+
+
+def atomic_save_npz(path: str | Path, **arrays: np.ndarray) -> Path:
+    """`numpy.savez_compressed` through a temporary file. Arrays must be numeric or str (no
+    object arrays: loading uses `allow_pickle=False`)."""
+    import io
+
+    for name, value in arrays.items():
+        if np.asarray(value).dtype == object:
+            raise TypeError(f"array {name!r} has dtype object; artifacts never pickle")
+    buffer = io.BytesIO()
+    np.savez_compressed(buffer, **arrays)
+    return atomic_write_bytes(path, buffer.getvalue())
+
+
+def load_npz(path: str | Path, required: tuple[str, ...] = ()) -> dict[str, np.ndarray]:
+    path = Path(path)
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            arrays = {k: data[k] for k in data.files}
+    except FileNotFoundError:
+        raise ArtifactError(path, "<file>", "an existing .npz file") from None
+    except Exception as exc:  # zipfile / ValueError on corrupt data
+        raise ArtifactError(path, "<file>", f"a readable .npz archive ({type(exc).__name__})") from None
+    for key in required:
+        if key not in arrays:
+            raise ArtifactError(path, key, "this array to be present")
+    return arrays
+
+
+def _to_plain(value: Any) -> Any:
+    """numpy scalars and arrays to plain Python, so YAML and JSON stay readable."""
+    if isinstance(value, Mapping):
+        return {str(k): _to_plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_to_plain(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return _to_plain(value.tolist())
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, Path):
+        return str(value)
+    return value
+
+
+def write_artifact(path: str | Path, kind: str, payload: Mapping[str, Any], prov: Mapping[str, Any]) -> Path:
+    """Write `{schema_version, kind, provenance, **payload}` as YAML (`.yaml`/`.yml`) or JSON."""
+    path = Path(path)
+    document = {"schema_version": SCHEMA_VERSION, "kind": kind, "provenance": _to_plain(prov)}
+    document.update(_to_plain(payload))
+    if path.suffix in (".yaml", ".yml"):
+        text = yaml.safe_dump(document, sort_keys=False, default_flow_style=None, width=100)
+    else:
+        text = json.dumps(document, indent=2) + "\n"
+    return atomic_write_text(path, text)
+
+
+def read_artifact(path: str | Path, kind: str) -> dict[str, Any]:
+    """Read an artifact written by `write_artifact`, checking that it parses, is a mapping, and
+    has this schema version and kind."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ArtifactError(path, "<file>", "an existing file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ArtifactError(path, "<file>", f"a readable UTF-8 text file ({type(exc).__name__})") from None
+    try:
+        if path.suffix in (".yaml", ".yml"):
+            document = yaml.safe_load(text)
+        else:
+            document = json.loads(text)
+    except (yaml.YAMLError, json.JSONDecodeError) as exc:
+        where = ""
+        mark = getattr(exc, "problem_mark", None)
+        if mark is not None:
+            where = f" (line {mark.line + 1})"
+        elif isinstance(exc, json.JSONDecodeError):
+            where = f" (line {exc.lineno})"
+        raise ArtifactError(path, "<file>", f"valid {'YAML' if path.suffix in ('.yaml', '.yml') else 'JSON'}{where}") from None
+    if not isinstance(document, dict):
+        raise ArtifactError(path, "<top level>", "a mapping")
+    version = document.get("schema_version")
+    if version != SCHEMA_VERSION:
+        raise ArtifactError(path, "schema_version", f"{SCHEMA_VERSION} (this quadclimb's schema), got {version!r}")
+    if document.get("kind") != kind:
+        raise ArtifactError(path, "kind", f"{kind!r}, got {document.get('kind')!r}")
+    if not isinstance(document.get("provenance"), dict):
+        raise ArtifactError(path, "provenance", "a mapping recording how the artifact was made")
+    return document
+
+
+def config_mismatches(document: Mapping[str, Any], current: Mapping[str, str | Path]) -> list[str]:
+    """Names of the configs whose hash recorded in the artifact differs from the file given now."""
+    recorded = document.get("provenance", {}).get("configs", {})
+    mismatched = []
+    for role, path in current.items():
+        entry = recorded.get(role)
+        if entry is None or entry.get("sha256") != sha256_file(path):
+            mismatched.append(role)
+    return mismatched
