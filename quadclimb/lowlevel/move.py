@@ -1,0 +1,317 @@
+"""One single-foot move: run the potential-field controller in the simulator until the foot is
+placed or the move fails, and score it (paper section III-A).
+
+A move ends as
+- `reached`: the foot is within `goal_tolerance` of u_g and touching the terrain for
+  `settle_control_steps` consecutive control steps (without such a stop rule the targets keep
+  building after touchdown and lift a support foot — DESIGN.md);
+- or failed: `time_limit`, `tip_over` (|roll| or |pitch| beyond `tip_limit_deg`), `support_slip`
+  (a support foot drifted beyond `slip_tolerance` from where it started), `non_foot_contact` (a
+  link other than a foot touched the terrain), `numerical` (NaN or an exploding state).
+
+Its reward is a total plus named parts, keyed like `RewardWeights`: `time` (−seconds taken),
+`face_proximity` (how close the moving foot passed to a vertical obstacle face), `failure`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from quadclimb.kinematics import get_kinematics
+from quadclimb.lowlevel.controller import ControllerSettings, FootController
+from quadclimb.lowlevel.params import ControllerParams
+from quadclimb.terrain import Terrain
+
+if TYPE_CHECKING:
+    from quadclimb.lowlevel.tasks import FootTask
+    from quadclimb.policy_search import Scenario
+    from quadclimb.sim import World
+
+FAILURE_KINDS = ("time_limit", "tip_over", "support_slip", "non_foot_contact", "numerical")
+
+
+@dataclass(frozen=True)
+class MoveLimits:
+    """When a move counts as reached or failed (not learned; DESIGN.md)."""
+
+    goal_tolerance: float = 0.004  # m, foot centre to u_g
+    settle_control_steps: int = 1  # consecutive control steps in contact within tolerance
+    max_duration: float = 6.0  # s of simulated time
+    tip_limit_deg: float = 20.0
+    slip_tolerance: float = 0.010  # m, drift of any support foot from its start
+    explode_speed: float = 5.0  # m/s of the body: beyond this the simulation has blown up
+
+
+@dataclass(frozen=True)
+class RewardWeights:
+    """Weights of the reward parts, keyed by the part names the reward reports."""
+
+    time: float = 1.0  # per simulated second
+    face_proximity: float = 2.0  # at zero clearance to a vertical face; linear to 0 at face_clearance
+    face_clearance: float = 0.010  # m: passing farther than this from vertical faces costs nothing
+    failure: float = 20.0
+
+
+@dataclass(frozen=True)
+class MoveReward:
+    total: float
+    parts: dict[str, float]
+
+
+@dataclass
+class MoveOutcome:
+    status: str  # "reached" or one of FAILURE_KINDS
+    duration: float  # s of simulated time
+    control_steps: int
+    final_foot_error: float  # m
+    min_face_distance: float  # m, moving foot's surface to the nearest vertical box face (inf: none)
+    max_support_drift: float  # m
+    support_margin_trace: np.ndarray  # (N,) ξ at each control step, m
+    targets: np.ndarray  # (N, 12) servo targets sent, rad
+    reward: MoveReward = field(default_factory=lambda: MoveReward(0.0, {}))
+
+    @property
+    def reached(self) -> bool:
+        return self.status == "reached"
+
+
+def move_reward(outcome: MoveOutcome, weights: RewardWeights = RewardWeights()) -> MoveReward:
+    clearance = outcome.min_face_distance
+    closeness = 0.0 if not math.isfinite(clearance) else max(0.0, 1.0 - clearance / weights.face_clearance)
+    parts = {
+        "time": -weights.time * outcome.duration,
+        "face_proximity": -weights.face_proximity * closeness,
+        "failure": 0.0 if outcome.reached else -weights.failure,
+    }
+    return MoveReward(float(sum(parts.values())), parts)
+
+
+def vertical_face_distance(terrain: Terrain, point: np.ndarray, foot_radius: float) -> float:
+    """Distance from the foot's surface to the nearest vertical face of any box: a box counts
+    when its nearest point to the foot lies on a side face (strictly below its top)."""
+    if terrain.n_obstacles <= 1:
+        return math.inf
+    nearest = terrain.nearest_points_single(point)[1:]
+    tops = terrain.box_top_heights
+    on_side = nearest[:, 2] < tops - 1e-6
+    if not np.any(on_side):
+        return math.inf
+    d = np.linalg.norm(nearest[on_side] - point, axis=1) - foot_radius
+    return float(max(d.min(), 0.0))
+
+
+def move_foot(
+    world: "World",
+    foot: int,
+    goal: np.ndarray,
+    params: ControllerParams,
+    rng: np.random.Generator,
+    settings: ControllerSettings = ControllerSettings(),
+    limits: MoveLimits = MoveLimits(),
+    weights: RewardWeights = RewardWeights(),
+    servo_noise_std: float = 0.0,
+    on_control_step=None,
+) -> MoveOutcome:
+    """Move `foot` (0..3: LF, RF, LR, RR) to `goal` (3,) m, world frame (the foot centre, so
+    terrain height + foot radius for a foot on the ground), keeping the other three still.
+
+    `rng` draws the servo target noise (std `servo_noise_std` rad, added to the commanded
+    targets, never accumulated) — the PEGASUS scenarios freeze it. `on_control_step(world)`, if
+    given, is called after each control step (rendering a GIF, logging)."""
+    kin = get_kinematics(world.robot)
+    terrain = world.terrain
+    radius = world.robot.foot_radius
+    support = [j for j in range(4) if j != foot]
+    omega = world.omega()
+    feet_start = kin.foot_positions(omega)
+    controller = FootController(kin, terrain, params, foot, np.asarray(goal, dtype=float), feet_start, settings)
+    control_dt = world.settings.timestep * world.settings.steps_per_control
+    max_steps = int(round(limits.max_duration / control_dt))
+    max_delta = world.robot.max_velocity * control_dt  # rad per control step: servo speed
+    targets = world.targets
+    tip = math.radians(limits.tip_limit_deg)
+
+    sent = np.empty((max_steps, 12))
+    margins = np.empty(max_steps)
+    min_face = math.inf
+    max_drift = 0.0
+    settled = 0
+    status = "time_limit"
+    steps = 0
+    foot_error = float(np.linalg.norm(feet_start[foot] - goal))
+    for steps in range(1, max_steps + 1):
+        direction, xi = controller.direction(omega, targets)
+        delta = np.clip(settings.step_size * direction[6:], -max_delta, max_delta)
+        targets = np.clip(targets + delta, world.robot.lower, world.robot.upper)
+        command = targets if servo_noise_std <= 0.0 else targets + rng.normal(0.0, servo_noise_std, 12)
+        world.set_targets(command)
+        world.control_step()
+        sent[steps - 1] = world.targets
+        margins[steps - 1] = xi
+        if on_control_step is not None:
+            on_control_step(world)
+
+        omega = world.omega()
+        if not np.all(np.isfinite(omega)) or np.linalg.norm(world.base_velocity()) > limits.explode_speed:
+            status = "numerical"
+            break
+        feet = kin.foot_positions(omega)
+        foot_error = float(np.linalg.norm(feet[foot] - goal))
+        max_drift = max(max_drift, float(np.max(np.linalg.norm(feet[support] - feet_start[support], axis=1))))
+        min_face = min(min_face, vertical_face_distance(terrain, feet[foot], radius))
+        contacts = world.contacts()
+        if contacts.non_foot_links:
+            status = "non_foot_contact"
+            break
+        if abs(omega[3]) > tip or abs(omega[4]) > tip:
+            status = "tip_over"
+            break
+        if max_drift > limits.slip_tolerance:
+            status = "support_slip"
+            break
+        if foot_error < limits.goal_tolerance and contacts.feet[foot]:
+            settled += 1
+            if settled >= limits.settle_control_steps:
+                status = "reached"
+                break
+        else:
+            settled = 0
+
+    outcome = MoveOutcome(
+        status=status,
+        duration=steps * control_dt,
+        control_steps=steps,
+        final_foot_error=foot_error,
+        min_face_distance=min_face,
+        max_support_drift=max_drift,
+        support_margin_trace=margins[:steps].copy(),
+        targets=sent[:steps].copy(),
+    )
+    outcome.reward = move_reward(outcome, weights)
+    return outcome
+
+
+# --------------------------------------------------------------------------------------------
+# Tasks: a move from a prepared start state
+
+
+def task_start_feet(task: "FootTask", world: "World") -> np.ndarray:
+    """The task's initial foot centres in the world: nominal stance plus the task's offsets,
+    placed on the terrain."""
+    from quadclimb.robot import nominal_stance
+
+    stance = nominal_stance(world.robot)
+    yaw = math.radians(task.body_yaw_deg)
+    c, s = math.cos(yaw), math.sin(yaw)
+    xy_body = stance.feet_body[:, :2] + task.stance_offsets
+    xy = np.column_stack([c * xy_body[:, 0] - s * xy_body[:, 1], s * xy_body[:, 0] + c * xy_body[:, 1]])
+    xy += np.asarray(task.body_xy)
+    z = world.terrain.height(xy) + world.robot.foot_radius
+    return np.column_stack([xy, z])
+
+
+def task_goal(task: "FootTask", world: "World", feet: np.ndarray) -> np.ndarray:
+    xy = feet[task.foot, :2] + np.asarray(task.goal_offset)
+    z = world.terrain.height(xy[None, :])[0] + world.robot.foot_radius
+    return np.array([xy[0], xy[1], z])
+
+
+class WorldPool:
+    """Worlds built once per terrain file, and each task's settled start state per scenario
+    saved as a snapshot, so a rollout costs a restore instead of a rebuild (STYLE.md "build
+    once, reset cheaply"). One pool per process."""
+
+    def __init__(self) -> None:
+        self._worlds: dict[Path, "World"] = {}
+        self._pristine: dict[Path, object] = {}
+        self._starts: dict[tuple[str, int], object] = {}
+
+    def world(self, obstacle: Path) -> "World":
+        from quadclimb.config import load_terrain
+        from quadclimb.sim import World
+
+        if obstacle not in self._worlds:
+            world = World(load_terrain(obstacle))
+            self._worlds[obstacle] = world
+            self._pristine[obstacle] = world.snapshot()
+        return self._worlds[obstacle]
+
+    def start(self, task: "FootTask", scenario: "Scenario") -> "World":
+        """The world for `task`, in the task's settled start state under `scenario`."""
+        world = self.world(task.obstacle)
+        # Friction and mass are not part of a saved state: set them for every rollout.
+        world.set_friction(foot=world.settings.foot_friction * scenario.friction_scale,
+                           terrain=world.cfg.friction * scenario.friction_scale)
+        world.set_body_mass(world.robot.body.mass * scenario.mass_scale)
+        key = (f"{task.obstacle}:{task.name}", scenario.seed)
+        if key in self._starts:
+            world.restore(self._starts[key])
+            return world
+        world.restore(self._pristine[task.obstacle])
+        feet = task_start_feet(task, world)
+        body_z = float(np.mean(feet[:, 2]) - world.robot.foot_radius) + _nominal_height(world)
+        world.place_stance(
+            np.array([task.body_xy[0], task.body_xy[1], body_z]),
+            np.array([0.0, 0.0, math.radians(task.body_yaw_deg)]),
+            feet,
+            joint_offsets=np.asarray(scenario.joint_perturbation),
+        )
+        self._starts[key] = world.snapshot()
+        return world
+
+    def close(self) -> None:
+        for world in self._worlds.values():
+            world.close()
+        self._worlds.clear()
+        self._starts.clear()
+        self._pristine.clear()
+
+
+def _nominal_height(world: "World") -> float:
+    from quadclimb.robot import nominal_stance
+
+    return nominal_stance(world.robot).body_height
+
+
+_PROCESS_POOL: WorldPool | None = None
+
+
+def process_world_pool() -> WorldPool:
+    """This process's pool (worker processes of the policy search each build their own)."""
+    global _PROCESS_POOL
+    if _PROCESS_POOL is None:
+        _PROCESS_POOL = WorldPool()
+    return _PROCESS_POOL
+
+
+def run_task_move(
+    task: "FootTask",
+    params: ControllerParams,
+    scenario: "Scenario",
+    pool: WorldPool | None = None,
+    settings: ControllerSettings = ControllerSettings(),
+    limits: MoveLimits = MoveLimits(),
+    weights: RewardWeights = RewardWeights(),
+    on_control_step=None,
+) -> MoveOutcome:
+    """Prepare the task's start state under the scenario and run its move."""
+    pool = pool or process_world_pool()
+    world = pool.start(task, scenario)
+    goal = task_goal(task, world, task_start_feet(task, world))
+    return move_foot(
+        world,
+        task.foot,
+        goal,
+        params,
+        scenario.rng(),
+        settings=settings,
+        limits=limits,
+        weights=weights,
+        servo_noise_std=scenario.servo_noise_std,
+        on_control_step=on_control_step,
+    )

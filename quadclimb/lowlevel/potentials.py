@@ -1,0 +1,150 @@
+"""The appendix's potential functions, each returning its value and its analytic gradient.
+
+Every function is pure and takes plain numpy inputs in the world frame (m, rad): the moving foot's
+centre `u` (3,), its goal `ug` (3,), the nearest point on each of the K+1 obstacles to `u`
+(`nearest` (K+1, 3), obstacle 0 the ground, as `Terrain.nearest_points_single(u)` gives them),
+the support margin `xi` (m), the body angles (roll psi1, pitch psi2, yaw psi3) and the support feet.
+Gradients are with respect to exactly those inputs; `controller.py` chains them to the 18-d state
+with the kinematic Jacobians (dU/dOmega = J^T dU/du). Values are in potential units U (see
+`params.py`). Whether a term is on at all is `phases.py`'s business, not these functions'.
+
+Per-call cost matters (they run every control step), so 3-vector arithmetic is done in Python
+floats (measured ~2x faster than numpy on 3-vectors) and the sums over obstacles are vectorised.
+Inputs must be float numpy arrays (not lists): converting them would cost more than the maths.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from quadclimb.lowlevel.params import ControllerParams
+
+# math.exp overflows (OverflowError) above ~709; the CG potential's exponent is clipped here. Only
+# a body already far outside its support triangle (xi < -0.35 m at rho9 = 2000) reaches it.
+_MAX_EXPONENT = 700.0
+
+
+def goal_potential(u: np.ndarray, ug: np.ndarray, params: ControllerParams) -> tuple[float, np.ndarray]:
+    """U^g = rho1 r - rho2 exp(-rho3 r) + rho4 (u_y - ug_y)^2, r = ||u - ug|| (m).
+
+    Returns (U^g, dU^g/du (3,) in U/m). At r = 0 the norm has no gradient; its two terms then
+    contribute zero (the y term's gradient is zero there too).
+    """
+    ux, uy, uz = u.tolist()
+    gx, gy, gz = ug.tolist()
+    dx, dy, dz = ux - gx, uy - gy, uz - gz
+    r = math.sqrt(dx * dx + dy * dy + dz * dz)
+    well = params.rho2 * math.exp(-params.rho3 * r)
+    value = params.rho1 * r - well + params.rho4 * dy * dy
+    # d/dr of the radial part, divided by r so it scales the direction vector (u - ug).
+    radial = (params.rho1 + params.rho3 * well) / r if r > 0.0 else 0.0
+    return value, np.array((radial * dx, radial * dy + 2.0 * params.rho4 * dy, radial * dz))
+
+
+class ObstacleGeometry(NamedTuple):
+    """The foot-to-obstacle quantities both the surface potential and the vortex need; compute
+    once per control step with `obstacle_geometry` and pass to both to save the work."""
+
+    diff: np.ndarray  # (K+1, 3) m, u - p_k
+    centre: np.ndarray  # (K+1,) m, ||u - p_k|| from the foot centre
+    gap: np.ndarray  # (K+1,) m, d_k = max(||u - p_k|| - foot_radius, 0) from the foot surface
+
+
+def obstacle_geometry(u: np.ndarray, nearest: np.ndarray, foot_radius: float) -> ObstacleGeometry:
+    """Offsets, centre distances and surface gaps from the foot centre `u` (3,) to the nearest
+    points `nearest` (K+1, 3) of the K+1 obstacles (ground first); `foot_radius` in m.
+
+    The gap d_k is measured from the foot's surface (DESIGN.md), so it is 0 when the foot touches
+    or penetrates obstacle k.
+    """
+    diff = u - nearest
+    centre = np.sqrt(np.add.reduce(diff * diff, 1))
+    return ObstacleGeometry(diff, centre, np.maximum(centre - foot_radius, 0.0))
+
+
+def surface_potential(
+    u: np.ndarray,
+    ug: np.ndarray,
+    nearest: np.ndarray,
+    foot_radius: float,
+    params: ControllerParams,
+    geometry: ObstacleGeometry | None = None,
+) -> tuple[float, np.ndarray]:
+    """U^s = (1 - exp(-rho7 ||u - ug||^2)) sum_k rho5 exp(-rho6 d_k).
+
+    `nearest` (K+1, 3): nearest point on each obstacle (ground included) to the foot centre `u`;
+    `foot_radius` (m): d_k is the gap from the foot's surface, max(||u - p_k|| - radius, 0).
+    `geometry`: `obstacle_geometry(u, nearest, foot_radius)` if already computed (then `nearest`
+    and `foot_radius` are not used).
+    Returns (U^s, dU^s/du (3,) in U/m), with dd_k/du = (u - p_k)/||u - p_k|| where the foot is clear
+    of obstacle k and 0 where it touches or is inside it (d_k is clamped at 0 there).
+    This is the exact gradient of the distance to a convex box (or the ground plane) from a point
+    outside it, so the nearest points need no derivative of their own.
+    """
+    ux, uy, uz = u.tolist()
+    gx, gy, gz = ug.tolist()
+    dx, dy, dz = ux - gx, uy - gy, uz - gz
+    fade_exp = math.exp(-params.rho7 * (dx * dx + dy * dy + dz * dz))
+    fade = 1.0 - fade_exp
+
+    diff, centre, gap = geometry if geometry is not None else obstacle_geometry(u, nearest, foot_radius)
+    decay = np.exp(-params.rho6 * gap)  # (K+1,); rho5 is applied to the sums, in floats
+    total = params.rho5 * sum(decay.tolist())  # builtin sum of K+1 floats: 4x cheaper than .sum()
+    # d/du of rho5 exp(-rho6 d_k) = -rho6 rho5 decay_k (u - p_k)/||u - p_k||, only where d_k > 0.
+    # Where the foot is clear, centre > foot_radius >= 0; the 1e-300 only keeps the rows that
+    # (gap > 0) zeroes from dividing by 0, and is below rounding for every other row.
+    wx, wy, wz = (((gap > 0.0) * decay / (centre + 1e-300)) @ diff).tolist()
+    a = 2.0 * params.rho7 * fade_exp * total
+    b = -params.rho6 * params.rho5 * fade
+    return fade * total, np.array((a * dx + b * wx, a * dy + b * wy, a * dz + b * wz))
+
+
+def cg_potential(xi: float, params: ControllerParams) -> tuple[float, float]:
+    """U^c = exp(-rho9 min(xi, rho8)); `xi` is the signed support margin (m, > 0 inside).
+
+    Returns (U^c, dU^c/dxi in U/m): -rho9 exp(-rho9 xi) for xi < rho8, 0 for xi >= rho8 (the
+    potential is flat there; at xi == rho8 the one-sided gradient from above is taken).
+    """
+    xi = float(xi)
+    if xi < params.rho8:
+        value = math.exp(min(-params.rho9 * xi, _MAX_EXPONENT))
+        return value, -params.rho9 * value
+    return math.exp(-params.rho9 * params.rho8), 0.0
+
+
+def orientation_potential(rpy: np.ndarray, params: ControllerParams) -> tuple[float, np.ndarray]:
+    """U^o = rho10 (1 - cos psi1) + rho11 (1 - cos psi3) [+ pitch_weight (1 - cos psi2)].
+
+    `rpy` = (roll psi1, pitch psi2, yaw psi3) in rad. The pitch term is DESIGN.md's named deviation
+    (`params.pitch_weight`, 0 = the paper). Returns (U^o, dU^o/d(psi1, psi2, psi3) (3,) in U/rad).
+    """
+    roll, pitch, yaw = rpy.tolist()
+    w_roll, w_pitch, w_yaw = params.rho10, params.pitch_weight, params.rho11
+    value = w_roll * (1.0 - math.cos(roll)) + w_pitch * (1.0 - math.cos(pitch)) + w_yaw * (1.0 - math.cos(yaw))
+    return value, np.array((w_roll * math.sin(roll), w_pitch * math.sin(pitch), w_yaw * math.sin(yaw)))
+
+
+def constraint_potential(
+    support_feet: np.ndarray, support_feet0: np.ndarray, params: ControllerParams
+) -> tuple[float, np.ndarray]:
+    """U^f = rho12 sum_j ||u^j - u^j_0||^2 over the three support feet.
+
+    `support_feet` (3, 3): their world positions now; `support_feet0` (3, 3): at the start of the
+    move (m). Returns (U^f, dU^f/d support_feet (3, 3) in U/m).
+    """
+    diff = support_feet - support_feet0
+    return params.rho12 * float(np.vdot(diff, diff)), (2.0 * params.rho12) * diff
+
+
+__all__ = [
+    "cg_potential",
+    "constraint_potential",
+    "goal_potential",
+    "orientation_potential",
+    "ObstacleGeometry",
+    "obstacle_geometry",
+    "surface_potential",
+]

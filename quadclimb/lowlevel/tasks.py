@@ -1,0 +1,128 @@
+"""Single-foot training and held-out tasks (paper section III-A: "each of the training tasks involves
+moving a single foot to a new location").
+
+A task file (`configs/lowlevel/tasks.yaml`, `heldout.yaml`):
+
+```yaml
+schema_version: 1
+kind: lowlevel_tasks
+tasks:
+  - name: lf_step4_up            # unique
+    obstacle: step4cm            # a terrain: shipped name or path (relative to this file)
+    body: {x: -0.005, y: 0.0, yaw_deg: 0.0}   # optional; default the terrain's start pose
+    stance: {rr: [0.01, 0.0]}    # optional; xy offsets (m, body frame) of feet from the nominal stance
+    foot: lf                     # the moving foot: lf, rf, lr, rr
+    goal: [0.06, 0.0]            # goal = the foot's start xy + this offset (m, world frame);
+                                 # z is the terrain height there plus the foot radius
+```
+The robot is placed with its feet on the terrain (z from the height map), the body at its nominal
+height above the mean foot height and level, and settles before the move starts.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from quadclimb.config import ConfigError, load_terrain, resolve_obstacle
+from quadclimb.robot import FOOT_INDEX, LEG_NAMES
+
+TASKS_KIND = "lowlevel_tasks"
+SCHEMA_VERSION = 1
+
+
+@dataclass(frozen=True)
+class FootTask:
+    name: str
+    obstacle: Path  # resolved terrain file
+    foot: int  # 0..3 (LF, RF, LR, RR)
+    body_xy: tuple[float, float]  # m, world
+    body_yaw_deg: float
+    stance_offsets: np.ndarray  # (4, 2) m, body frame, added to the nominal stance
+    goal_offset: tuple[float, float]  # m, world frame, from the moving foot's start
+
+
+def _number(value: Any, file: Path, key: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ConfigError(file, key, f"a finite number, got {value!r}")
+    return float(value)
+
+
+def _pair(value: Any, file: Path, key: str) -> tuple[float, float]:
+    if not isinstance(value, list) or len(value) != 2:
+        raise ConfigError(file, key, f"a list of 2 numbers [x, y] in m, got {value!r}")
+    return (_number(value[0], file, f"{key}[0]"), _number(value[1], file, f"{key}[1]"))
+
+
+def _mapping(value: Any, file: Path, key: str, allowed: set[str]) -> dict[str, Any]:
+    if not isinstance(value, dict):
+        raise ConfigError(file, key, f"a mapping, got {type(value).__name__}")
+    unknown = sorted(set(value) - allowed)
+    if unknown:
+        raise ConfigError(file, f"{key}.{unknown[0]}", f"one of {sorted(allowed)} (unknown key)")
+    return value
+
+
+def _task(entry: Any, index: int, file: Path) -> FootTask:
+    key = f"tasks[{index}]"
+    entry = _mapping(entry, file, key, {"name", "obstacle", "body", "stance", "foot", "goal"})
+    for required in ("name", "obstacle", "foot", "goal"):
+        if required not in entry:
+            raise ConfigError(file, f"{key}.{required}", "this key to be present")
+    name = entry["name"]
+    if not isinstance(name, str) or not name:
+        raise ConfigError(file, f"{key}.name", f"a non-empty string, got {name!r}")
+    if not isinstance(entry["obstacle"], str):
+        raise ConfigError(file, f"{key}.obstacle", "a terrain name or path (string)")
+    relative = (file.parent / entry["obstacle"])
+    try:
+        obstacle = relative.resolve() if relative.is_file() else resolve_obstacle(entry["obstacle"])
+    except ConfigError as error:
+        raise ConfigError(file, f"{key}.obstacle", error.expected) from None
+    terrain = load_terrain(obstacle)
+    foot = entry["foot"]
+    if foot not in FOOT_INDEX:
+        raise ConfigError(file, f"{key}.foot", f"one of {list(LEG_NAMES)}, got {foot!r}")
+    body = _mapping(entry.get("body", {}), file, f"{key}.body", {"x", "y", "yaw_deg"})
+    body_x = _number(body.get("x", terrain.start_x), file, f"{key}.body.x")
+    body_y = _number(body.get("y", terrain.start_y), file, f"{key}.body.y")
+    yaw = _number(body.get("yaw_deg", terrain.start_yaw_deg), file, f"{key}.body.yaw_deg")
+    stance = _mapping(entry.get("stance", {}), file, f"{key}.stance", set(LEG_NAMES))
+    offsets = np.zeros((4, 2))
+    for leg, value in stance.items():
+        offsets[FOOT_INDEX[leg]] = _pair(value, file, f"{key}.stance.{leg}")
+    offsets.setflags(write=False)
+    goal = _pair(entry["goal"], file, f"{key}.goal")
+    return FootTask(name, obstacle, FOOT_INDEX[foot], (body_x, body_y), yaw, offsets, goal)
+
+
+def load_tasks(path: str | Path) -> list[FootTask]:
+    """Read and validate a task file; every error is one `ConfigError` line."""
+    file = Path(path)
+    try:
+        document = yaml.safe_load(file.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ConfigError(file, "<file>", "an existing file") from None
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        line = f" (line {mark.line + 1})" if mark is not None else ""
+        raise ConfigError(file, "<file>", f"valid YAML{line}") from None
+    document = _mapping(document, file, "<top level>", {"schema_version", "kind", "tasks", "description"})
+    if document.get("kind") != TASKS_KIND:
+        raise ConfigError(file, "kind", f"{TASKS_KIND!r}")
+    if document.get("schema_version") != SCHEMA_VERSION:
+        raise ConfigError(file, "schema_version", f"{SCHEMA_VERSION}")
+    entries = document.get("tasks")
+    if not isinstance(entries, list) or not entries:
+        raise ConfigError(file, "tasks", "a non-empty list of tasks")
+    tasks = [_task(entry, i, file) for i, entry in enumerate(entries)]
+    names = [t.name for t in tasks]
+    duplicates = sorted({n for n in names if names.count(n) > 1})
+    if duplicates:
+        raise ConfigError(file, "tasks", f"unique task names, {duplicates[0]!r} appears twice")
+    return tasks
