@@ -49,7 +49,11 @@ def peek_kind(path: Path) -> str | None:
     try:
         document = yaml.safe_load(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
-        raise ConfigError(path, "<file>", "an existing file") from None
+        raise ConfigError(path, "<file>", "an existing file (no such file)") from None
+    except IsADirectoryError:
+        raise ConfigError(path, "<file>", "a config file, got a directory") from None
+    except OSError as error:  # permissions, a broken symlink, ...
+        raise ConfigError(path, "<file>", f"a readable file ({error.strerror or type(error).__name__})") from None
     except (yaml.YAMLError, UnicodeDecodeError):
         return None
     if isinstance(document, dict) and isinstance(document.get("kind"), str):

@@ -18,7 +18,6 @@ import difflib
 import hashlib
 import math
 import os
-import tempfile
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -495,18 +494,10 @@ def dump_terrain(
     else:
         cfg = terrain_config_from_dict(cfg_or_dict)
     text = _canonical_yaml(cfg.to_dict())
+    from quadclimb.artifacts import atomic_write_text  # artifacts imports nothing from here at load
+
     target = Path(path).expanduser()
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, target)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    atomic_write_text(target, text)
     return load_terrain(target)
 
 

@@ -89,7 +89,10 @@ class SimSettings:
             error and lags a 3 mrad-per-control-step target ramp by 7.9 mrad; 0.3 leaves 3.3 mrad
             and lags 1.4 mrad, reaches the velocity limit on a 0.3 rad step without overshoot;
             0.5 lags only 0.5 mrad but its joint-torque jitter doubles (std 5% of the cap) and
-            peaks reach 96% of the cap on three legs; 1.0 jitters worse. 0.3 is the compromise.
+            peaks reach 96% of the cap on three legs; 1.0 jitters worse. With friction anchors on
+            (below), single-foot moves with the hand-set controller reached their goal in 14/26
+            training tasks at 0.3, 17 at 0.45, 23 at 0.6 and 17 at 0.8, most failures being
+            support feet slipping while the servos lagged: 0.6 is the default.
         velocity_gain: PyBullet `velocityGain`, the damping toward zero joint velocity; 1.0
             (PyBullet's default) gives a pure proportional servo. Below 1 the joints chatter
             (0.5 raised joint-velocity noise at rest 1.6x, 0 tenfold).
@@ -728,10 +731,20 @@ class World:
     # ----------------------------------------------------------------------------------------
     # Rendering (TinyRenderer: CPU, headless)
     def default_camera(self) -> Camera:
-        """A 3/4 view from the front-left, framing the robot and the terrain just ahead of it."""
+        """A 3/4 view from behind-left of the robot (camera 55 deg off the travel direction,
+        looking down 28 deg), aimed a little ahead of the body so the robot and the near face
+        of the obstacle are both in frame. The aim follows the body (its height too, rather than
+        the terrain's under the aim point, which would jump at a box edge), so the frames of a
+        climb stay framed.
+
+        Why not from the front: a step's face looks toward -x, so from the front it is hidden
+        and the step's top hides the front feet (compared in renders of every shipped terrain).
+        """
         base = pybullet.getBasePositionAndOrientation(self.robot_id, physicsClientId=self.client)[0]
-        ahead = min(0.1, max(0.0, 0.5 * (self.cfg.goal_x - base[0])))
-        return Camera(target=(base[0] + ahead, base[1], 0.03), distance=0.6, yaw_deg=-120.0, pitch_deg=-28.0)
+        ahead = min(0.06, max(0.0, 0.5 * (self.cfg.goal_x - base[0])))  # m; more pushes the robot out of frame
+        # 3 cm above the ground under a body at its nominal standing height.
+        aim_z = base[2] - nominal_stance(self.robot).body_height + 0.03
+        return Camera(target=(base[0] + ahead, base[1], aim_z), distance=0.6, yaw_deg=-145.0, pitch_deg=-28.0)
 
     def top_camera(self) -> Camera:
         """Straight down onto the robot and the terrain ahead."""

@@ -16,14 +16,15 @@ from quadclimb.artifacts import atomic_write_bytes
 
 
 def save_png(image: np.ndarray, path: str | Path) -> Path:
+    """Write an (H, W, 3) uint8 RGB image as a PNG file (atomically); return the path."""
     buffer = io.BytesIO()
     Image.fromarray(np.asarray(image, dtype=np.uint8)).save(buffer, format="PNG")
     return atomic_write_bytes(path, buffer.getvalue())
 
 
 def save_gif(frames: Sequence[np.ndarray], path: str | Path, fps: float = 20.0) -> Path:
-    """Write RGB frames as a looping GIF; the last frame is held for a second so the end pose
-    can be seen."""
+    """Write (H, W, 3) uint8 RGB frames as a looping GIF at `fps` frames per second; the last
+    frame is held for a second so the end pose can be seen."""
     if not frames:
         raise ValueError("no frames to write")
     images = [Image.fromarray(np.asarray(f, dtype=np.uint8)).convert("P", palette=Image.Palette.ADAPTIVE) for f in frames]
@@ -34,13 +35,20 @@ def save_gif(frames: Sequence[np.ndarray], path: str | Path, fps: float = 20.0) 
     return atomic_write_bytes(path, buffer.getvalue())
 
 
-def render_start_pose(obstacle: str, out: str | Path, width: int = 640, height: int = 480) -> Path:
-    """Build the world for a terrain, stand the robot at its start pose, and save a PNG."""
+def render_start_pose(obstacle: str | Path, out: str | Path, width: int = 640, height: int = 480) -> Path:
+    """Build the world for a terrain, stand the robot at its start pose, and save a PNG of
+    `width` x `height` pixels seen by `World.default_camera`.
+
+    `obstacle` is a path or a shipped obstacle name (`step4cm` or `step4cm.yaml`). Raises
+    ConfigError for an unknown name or a bad file, before any simulator is built.
+    """
     from quadclimb.config import load_terrain, resolve_obstacle
-    from quadclimb.sim import World
 
     cfg = load_terrain(resolve_obstacle(obstacle))
+    # Imported only now: importing pybullet prints a banner on stdout, which a bad --obstacle
+    # should not add to its one-line error.
+    from quadclimb.sim import World
+
     with World(cfg) as world:
-        world.reset_to_start()
-        image = world.render(width=width, height=height)
+        image = world.render(width=width, height=height)  # World() leaves it settled at the start
     return save_png(image, out)

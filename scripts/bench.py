@@ -2,12 +2,17 @@
 
 Speed goals are checked here, never by timed assertions in tests. Every figure is a median over
 repeats (these machines are noisy); the targets from the issues sit beside the measurements.
+
+Adding a bench: write a function that returns `{metric: value}` with the unit at the end of each
+metric name (`_us` microseconds per call, `_per_s` rates), register it in `BENCHES`, and put any
+goal for one of its metrics in `TARGETS`. `--only NAME ...` runs a subset.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import platform
 import statistics
 import sys
@@ -17,76 +22,127 @@ from pathlib import Path
 
 from quadclimb.artifacts import atomic_write_text
 
+Bench = Callable[[], dict[str, float]]
 
-def median_rate(fn: Callable[[], None], calls: int, repeats: int = 5) -> float:
-    """Median calls per second of `fn` over `repeats` batches of `calls` calls."""
-    rates = []
+
+def median_seconds(fn: Callable[[], object], calls: int, repeats: int = 5) -> float:
+    """Median wall time in seconds of one call of `fn`, over `repeats` batches of `calls` calls."""
+    times = []
     for _ in range(repeats):
         start = time.perf_counter()
         for _ in range(calls):
             fn()
-        rates.append(calls / (time.perf_counter() - start))
-    return statistics.median(rates)
+        times.append((time.perf_counter() - start) / calls)
+    return statistics.median(times)
 
 
 def bench_simulation() -> dict[str, float]:
+    """PyBullet cost with the robot standing on step4cm.yaml (one DIRECT client, one core)."""
+    import numpy as np
+
     from quadclimb.config import load_terrain, resolve_obstacle
     from quadclimb.sim import World
 
     with World(load_terrain(resolve_obstacle("step4cm"))) as world:
+        step = median_seconds(lambda: world.step(1), calls=2000)
+        q0 = world.targets
+        rng = np.random.default_rng(0)
+        wiggle = q0 + rng.normal(0.0, 0.002, size=(64, 12))  # small target changes, as a controller makes
+        k = iter(range(10**9))
+
+        def control() -> None:
+            world.set_targets(wiggle[next(k) % 64])
+            world.control_step()
+
+        control_step = median_seconds(control, calls=250)
         world.reset_to_start()
-        rate = median_rate(lambda: world.step(1), calls=2000)
-    return {"step_simulation_steps_per_s": rate}
+        snap = world.snapshot()
+        restore = median_seconds(lambda: world.restore(snap), calls=500)
+        read = median_seconds(world.omega, calls=2000)
+    return {
+        "step_simulation_steps_per_s": 1.0 / step,
+        "control_step_us": control_step * 1e6,  # set_targets + steps_per_control sim steps
+        "restore_us": restore * 1e6,
+        "omega_us": read * 1e6,
+    }
 
 
 def bench_kinematics() -> dict[str, float]:
+    """Pure-numpy kinematics at a random in-limit state (kinematics.bench_kinematics: medians of
+    timeit repeats)."""
     from quadclimb.kinematics import bench_kinematics as run
 
-    return run()
+    return {f"{name}_us": value for name, value in run().items()}
 
 
-BENCHES: dict[str, Callable[[], dict[str, float]]] = {
+BENCHES: dict[str, Bench] = {
     "simulation": bench_simulation,
     "kinematics": bench_kinematics,
 }
 
-TARGETS = {
+# metric -> (comparison, goal). Foundation issue: FK + all four foot Jacobians under 40 us per
+# call, the projection of eq. 5 under 10 us, on this 2-core machine.
+TARGETS: dict[str, tuple[str, float]] = {
     "fk_and_jacobians_us": ("<", 40.0),
     "project_nullspace_us": ("<", 10.0),
 }
 
 
-def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--out", type=Path, default=Path("bench/results.json"))
-    parser.add_argument("--only", nargs="*", choices=sorted(BENCHES), help="run only these benches")
-    args = parser.parse_args()
+def meets(value: float, op: str, goal: float) -> bool:
+    return value < goal if op == "<" else value > goal
 
+
+def run(names: list[str] | None = None) -> dict[str, float]:
+    """Run the chosen benches (all if None) and return their merged metrics."""
     results: dict[str, float] = {}
     for name, bench in BENCHES.items():
-        if args.only and name not in args.only:
+        if names and name not in names:
             continue
-        print(f"running {name} ...", file=sys.stderr)
+        print(f"running {name} ...", file=sys.stderr, flush=True)
         results.update(bench())
+    return results
 
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--out", type=Path, default=Path("bench/results.json"), help="JSON file to write")
+    parser.add_argument("--only", nargs="*", choices=sorted(BENCHES), help="run only these benches")
+    parser.add_argument("--strict", action="store_true", help="exit 1 if a target is missed")
+    args = parser.parse_args()
+
+    results = run(args.only)
+    import numpy
+    import pybullet
+
+    verdicts = {
+        key: {"target": f"{op} {goal:g}", "met": meets(results[key], op, goal)}
+        for key, (op, goal) in TARGETS.items()
+        if key in results
+    }
     document = {
-        "machine": {"python": platform.python_version(), "platform": platform.platform(), "cpus": __import__("os").cpu_count()},
-        "created_unix": time.time(),
+        "machine": {
+            "python": platform.python_version(),
+            "platform": platform.platform(),
+            "cpus": os.cpu_count(),
+            "numpy": numpy.__version__,
+            "pybullet_api": pybullet.getAPIVersion(),
+        },
+        "created_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
         "results": results,
-        "targets": {k: f"{op} {v}" for k, (op, v) in TARGETS.items()},
+        "targets": verdicts,
     }
     atomic_write_text(args.out, json.dumps(document, indent=2) + "\n")
+
     width = max(len(k) for k in results)
     print(f"{'metric':<{width}}  {'median':>12}  target")
     for key, value in results.items():
-        op, target = TARGETS.get(key, ("", None))
         verdict = ""
-        if target is not None:
-            ok = value < target if op == "<" else value > target
-            verdict = f"{op} {target:g}  {'ok' if ok else 'MISSED'}"
+        if key in verdicts:
+            verdict = f"{verdicts[key]['target']}  {'ok' if verdicts[key]['met'] else 'MISSED'}"
         print(f"{key:<{width}}  {value:>12.2f}  {verdict}")
     print(f"wrote {args.out}", file=sys.stderr)
-    return 0
+    missed = [k for k, v in verdicts.items() if not v["met"]]
+    return 1 if (args.strict and missed) else 0
 
 
 if __name__ == "__main__":
