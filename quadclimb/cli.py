@@ -6,12 +6,13 @@ from __future__ import annotations
 
 import contextlib
 from pathlib import Path
-from typing import Annotated, Iterator
+from typing import Annotated, Iterator, Optional
 
 import typer
 
 from quadclimb.artifacts import ArtifactError
 from quadclimb.config import ConfigError
+from quadclimb.robot import PACKAGE_ROOT
 
 app = typer.Typer(
     help="Learned quadruped obstacle negotiation on PyBullet (Lee, Shen, Yu, Singh, Ng).",
@@ -75,6 +76,136 @@ def show(
     with bad_input_exits():
         written = render_start_pose(obstacle, out, width=width, height=height)
     typer.echo(f"wrote {written}")
+
+
+CONFIGS = PACKAGE_ROOT / "configs"
+DEFAULT_TASKS = CONFIGS / "lowlevel" / "tasks.yaml"
+DEFAULT_HELDOUT = CONFIGS / "lowlevel" / "heldout.yaml"
+DEFAULT_INITIAL_PARAMS = CONFIGS / "params" / "lowlevel_initial.yaml"
+DEFAULT_PARAMS = CONFIGS / "params" / "lowlevel.yaml"
+EXIT_INTERRUPTED = 130
+
+
+def _command_line(ctx: typer.Context) -> str:
+    """The running command with every option spelled out, defaults included, so an artifact
+    records exactly what made it (sys.argv would hide the defaults)."""
+    import shlex
+
+    words = ["quadclimb", ctx.info_name or ""]
+    for param in ctx.command.params:
+        opts = getattr(param, "opts", None)
+        if not opts or not opts[0].startswith("-") or param.name not in ctx.params:
+            continue  # arguments and unset parameters
+        value = ctx.params[param.name]
+        flag = max(opts, key=len)
+        if getattr(param, "is_flag", False):
+            if value:
+                words.append(flag)
+        elif value is not None:
+            values = value if isinstance(value, (tuple, list)) else (value,)
+            words += [flag, *(str(v) for v in values)]
+    return shlex.join(words)
+
+
+def _default_params() -> Path:
+    """The shipped trained parameters, or the hand-set initial ones before any training."""
+    return DEFAULT_PARAMS if DEFAULT_PARAMS.exists() else DEFAULT_INITIAL_PARAMS
+
+
+@app.command("train-lowlevel")
+def train_lowlevel(
+    ctx: typer.Context,
+    tasks: Annotated[Path, typer.Option(help="Single-foot training tasks (YAML).")] = DEFAULT_TASKS,
+    initial: Annotated[Path, typer.Option(help="Parameters the search starts from.")] = DEFAULT_INITIAL_PARAMS,
+    scenarios: Annotated[int, typer.Option(help="PEGASUS scenarios (frozen noise draws) per task.", min=1)] = 3,
+    iterations: Annotated[int, typer.Option(help="Hill-climbing iterations.", min=0)] = 20,
+    coords: Annotated[int, typer.Option(help="Parameters perturbed (+/-) per iteration.", min=1, max=20)] = 6,
+    workers: Annotated[int, typer.Option(help="Worker processes for rollouts (results do not depend on it).", min=1)] = 1,
+    seed: Annotated[int, typer.Option(help="Seeds the scenarios and the search's random choices.")] = 0,
+    out: Annotated[Path, typer.Option(help="Final parameters; checkpoint and learning curve go beside it.")] = Path("runs/lowlevel.yaml"),
+    resume: Annotated[bool, typer.Option(help="Continue from the checkpoint beside --out.")] = False,
+    pitch_weight: Annotated[Optional[float], typer.Option(help="Override the initial file's pitch term (DESIGN.md deviation; 0 = paper).", min=0.0)] = None,
+) -> None:
+    """PEGASUS policy search over the 20 low-level parameters (paper section III-A)."""
+    from quadclimb.policy_search import SearchSettings, TrainingRun, train
+
+    settings = SearchSettings(iterations=iterations, coords_per_iteration=coords)
+    run = TrainingRun(out)
+    with bad_input_exits():
+        with typer.progressbar(length=iterations, label="policy search", show_pos=True) as bar:
+
+            def progress(state) -> None:
+                bar.label = f"objective {state.objective:8.3f}  reached {100 * state.success_rate:5.1f}%"
+                done = state.iteration - bar.pos
+                if done > 0:
+                    bar.update(done)
+
+            try:
+                state = train(
+                    tasks, initial, out, scenarios, seed, workers, settings, resume, pitch_weight, progress,
+                    command=_command_line(ctx),
+                )
+            except KeyboardInterrupt:
+                typer.echo(f"\ninterrupted: finished iterations are kept in {run.checkpoint}; rerun with --resume", err=True)
+                raise typer.Exit(EXIT_INTERRUPTED) from None
+    typer.echo(f"objective {state.objective:.4f}, moves reached {100 * state.success_rate:.1f}% after {state.iteration} iterations")
+    typer.echo(f"wrote {out}, {run.curve_csv}, {run.curve_png}")
+
+
+@app.command("eval-lowlevel")
+def eval_lowlevel(
+    tasks: Annotated[Path, typer.Option(help="Single-foot tasks (YAML).")] = DEFAULT_HELDOUT,
+    params: Annotated[Optional[Path], typer.Option(help="Parameter file (default: the shipped trained one).")] = None,
+    scenarios: Annotated[int, typer.Option(help="Noise scenarios per task.", min=1)] = 5,
+    seed: Annotated[int, typer.Option(help="Seeds the scenarios (use one the search did not).")] = 1000,
+    workers: Annotated[int, typer.Option(help="Worker processes.", min=1)] = 1,
+    pitch_weight: Annotated[Optional[float], typer.Option(help="Override the file's pitch term.", min=0.0)] = None,
+) -> None:
+    """Success rate and mean reward of a parameter file on a task set."""
+    from quadclimb.lowlevel.params import ControllerParams, load_params
+    from quadclimb.lowlevel.tasks import load_tasks
+    from quadclimb.policy_search import evaluate_params, make_executor
+
+    with bad_input_exits():
+        task_list = load_tasks(tasks)
+        chosen = params or _default_params()
+        p = load_params(chosen)
+    if pitch_weight is not None:
+        p = ControllerParams.from_vector(p.to_vector(), pitch_weight=pitch_weight)
+    with make_executor(workers) as executor:
+        summary = evaluate_params(p, task_list, scenarios, seed, executor)
+    typer.echo(f"params {chosen} (pitch_weight {p.pitch_weight:g}) on {tasks}: {summary.tasks} tasks x {summary.scenarios} scenarios")
+    typer.echo(f"reached {100 * summary.success_rate:.1f}%  mean reward {summary.mean_reward:.3f}  {summary.by_status}")
+    for task, scenario, status in summary.failures:
+        typer.echo(f"  failed: {task} (scenario {scenario}): {status}")
+
+
+@app.command()
+def move(
+    obstacle: Annotated[Optional[str], typer.Option("--obstacle", "-o", help="Terrain: path or shipped name.")] = None,
+    foot: Annotated[str, typer.Option(help="Moving foot: lf, rf, lr or rr.")] = "lf",
+    goal: Annotated[tuple[float, float], typer.Option(help="Goal offset from the foot's start, dx dy (m).")] = (0.04, 0.0),
+    body_x: Annotated[Optional[float], typer.Option(help="Body x at the start (m); default the terrain's start.")] = None,
+    body_y: Annotated[Optional[float], typer.Option(help="Body y at the start (m).")] = None,
+    tasks: Annotated[Optional[Path], typer.Option(help="Take the move from this task file instead...")] = None,
+    task: Annotated[Optional[str], typer.Option(help="...the task of this name.")] = None,
+    params: Annotated[Optional[Path], typer.Option(help="Parameter file (default: the shipped trained one).")] = None,
+    noise_seed: Annotated[Optional[int], typer.Option(help="Run under this PEGASUS noise scenario's seed (default: no noise).")] = None,
+    gif: Annotated[Optional[Path], typer.Option(help="Render the move to this GIF.")] = None,
+) -> None:
+    """Run one single-foot move and print its outcome and reward parts."""
+    from quadclimb.lowlevel.inspect import describe_outcome, run_single_move
+
+    with bad_input_exits():
+        outcome, used_task = run_single_move(
+            obstacle=obstacle, foot=foot, goal=goal, body_x=body_x, body_y=body_y, tasks=tasks, task=task,
+            params=params or _default_params(), noise_seed=noise_seed, gif=gif,
+        )
+    typer.echo(describe_outcome(used_task, outcome))
+    if gif is not None:
+        typer.echo(f"wrote {gif}")
+    if not outcome.reached:
+        raise typer.Exit(1)
 
 
 def main() -> None:  # pragma: no cover - console entry point

@@ -496,8 +496,9 @@ def support_margin_of_state(
 # --------------------------------------------------------------------------------------------
 # Nullspace projection (eq. 4-5)
 def support_jacobian(jac: np.ndarray, support: Sequence[int]) -> np.ndarray:
-    """Φ (18, 9): columns are ∇_Ω of the components of u^{s1}, u^{s2}, u^{s3} (section III)."""
-    return np.asarray(jac)[list(support)].reshape(9, N_STATE).T
+    """Φ (18, 3k): columns are ∇_Ω of the components of the k held feet (section III: k = 3,
+    u^{s1}, u^{s2}, u^{s3}; the controller also holds all four during its centering phase)."""
+    return np.asarray(jac)[list(support)].reshape(-1, N_STATE).T
 
 
 def _solve_normal(phi: np.ndarray, rhs: np.ndarray) -> np.ndarray | None:

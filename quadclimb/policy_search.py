@@ -421,3 +421,137 @@ def plot_learning_curve(state: SearchState, path: Path) -> None:
     fig.savefig(buffer, format="png")
     plt.close(fig)
     atomic_write_bytes(path, buffer.getvalue())
+
+
+# --------------------------------------------------------------------------------------------
+# The `train-lowlevel` run: files, checkpoints, resume
+
+
+@dataclass(frozen=True)
+class TrainingRun:
+    """Where a `train-lowlevel` run keeps its files: the final parameters at `out`, and beside
+    it the checkpoint (`<stem>.checkpoint.json`) and the learning curve (`<stem>.curve.csv/png`)."""
+
+    out: Path
+
+    @property
+    def checkpoint(self) -> Path:
+        return self.out.with_name(self.out.stem + ".checkpoint.json")
+
+    @property
+    def curve_csv(self) -> Path:
+        return self.out.with_name(self.out.stem + ".curve.csv")
+
+    @property
+    def curve_png(self) -> Path:
+        return self.out.with_name(self.out.stem + ".curve.png")
+
+
+def training_fingerprint(
+    tasks_path: Path, initial: ControllerParams, scenarios: int, seed: int, settings: SearchSettings
+) -> dict[str, Any]:
+    """What must match for a checkpoint to be resumed: the same search, exactly."""
+    from quadclimb.artifacts import sha256_file
+
+    return {
+        "tasks_sha256": sha256_file(tasks_path),
+        "initial": [float(v) for v in initial.to_vector()],
+        "pitch_weight": float(initial.pitch_weight),
+        "scenarios": int(scenarios),
+        "seed": int(seed),
+        "settings": {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(settings).items()},
+    }
+
+
+def train(
+    tasks_path: Path,
+    initial_path: Path,
+    out: Path,
+    scenarios: int,
+    seed: int,
+    workers: int,
+    settings: SearchSettings,
+    resume: bool = False,
+    pitch_weight: float | None = None,
+    on_iteration: Callable[[SearchState], None] | None = None,
+    executor: Executor | None = None,
+    command: str | None = None,
+) -> SearchState:
+    """The whole `train-lowlevel` run. After every iteration the checkpoint and the learning
+    curve are rewritten atomically, so an interrupted run loses at most the iteration under way;
+    `resume` continues from the checkpoint to exactly the result of an uninterrupted run. The
+    final parameters are written to `out` only when the last iteration is done."""
+    from quadclimb.artifacts import provenance
+    from quadclimb.lowlevel.params import load_params, save_params
+    from quadclimb.lowlevel.tasks import load_tasks
+
+    tasks = load_tasks(tasks_path)
+    initial = load_params(initial_path)
+    if pitch_weight is not None:
+        initial = ControllerParams.from_vector(initial.to_vector(), pitch_weight=pitch_weight)
+    run = TrainingRun(Path(out))
+    fingerprint = training_fingerprint(tasks_path, initial, scenarios, seed, settings)
+    state = load_checkpoint(run.checkpoint, fingerprint) if resume else None
+    scenario_list = make_scenarios(seed, scenarios)
+    coords = Coordinates()
+
+    def checkpoint(current: SearchState) -> None:
+        save_checkpoint(run.checkpoint, current, fingerprint)
+        atomic_write_text(run.curve_csv, learning_curve_csv(current))
+        if on_iteration:
+            on_iteration(current)
+
+    own_executor = executor is None
+    executor = executor or make_executor(workers)
+    start = time.perf_counter()
+    try:
+        state = hill_climb(initial, tasks, scenario_list, executor, seed, settings, state, checkpoint)
+    finally:
+        if own_executor:
+            executor.close()
+    wall = time.perf_counter() - start
+    plot_learning_curve(state, run.curve_png)
+    final = coords.to_params(np.asarray(state.x), initial.pitch_weight)
+    prov = provenance(
+        command=command,
+        seed=seed,
+        configs={"tasks": tasks_path, "initial_params": initial_path},
+        scenarios=scenarios,
+        workers=workers,
+        iterations=state.iteration,
+        objective=state.objective,
+        success_rate=state.success_rate,
+        wall_s_this_invocation=round(wall, 1),
+        wall_s_total=round(sum(row["wall_s"] for row in state.history), 1),
+        learning_curve=run.curve_csv.name,
+    )
+    save_params(final, run.out, prov)
+    return state
+
+
+@dataclass(frozen=True)
+class EvaluationSummary:
+    tasks: int
+    scenarios: int
+    success_rate: float
+    mean_reward: float
+    by_status: dict[str, int]
+    failures: list[tuple[str, int, str]]  # (task, scenario seed, status)
+
+
+def evaluate_params(
+    params: ControllerParams, tasks: Sequence[FootTask], scenarios: int, seed: int, executor: Executor
+) -> EvaluationSummary:
+    """Success rate and mean reward of one parameter set over tasks x scenarios."""
+    results = evaluate(params, tasks, make_scenarios(seed, scenarios), executor)
+    by_status: dict[str, int] = {}
+    for r in results:
+        by_status[r.status] = by_status.get(r.status, 0) + 1
+    return EvaluationSummary(
+        tasks=len(tasks),
+        scenarios=scenarios,
+        success_rate=success_rate(results),
+        mean_reward=objective(results),
+        by_status=dict(sorted(by_status.items())),
+        failures=[(r.task, r.scenario_seed, r.status) for r in results if r.status != "reached"],
+    )

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from quadclimb.kinematics import Kinematics, support_margin_grad, project_nullspace, N_STATE
+from quadclimb.kinematics import N_STATE, Kinematics, project_nullspace, support_jacobian, support_margin_grad
 from quadclimb.lowlevel.params import ControllerParams
 from quadclimb.lowlevel.phases import ActiveTerms, PhaseTracker
 from quadclimb.lowlevel.potentials import (
@@ -108,8 +108,7 @@ class FootController:
         # During centering the moving foot is still planted, so it is held like a support foot
         # (Φ 18x12): the body shifts over four fixed feet instead of dragging the fourth.
         held = self._all_feet if terms.centering else s
-        phi = jac[held].reshape(3 * len(held), N_STATE).T  # Φ, as kinematics.support_jacobian
-        g_star = project_nullspace(phi, g)
+        g_star = project_nullspace(support_jacobian(jac, held), g)
         if targets is not None:
             # U^f at the commanded configuration: the measured body with the servo targets. The
             # planted feet cannot move, so the measured support feet show almost no error; the

@@ -73,6 +73,8 @@ class MoveOutcome:
     max_support_drift: float  # m
     support_margin_trace: np.ndarray  # (N,) ξ at each control step, m
     targets: np.ndarray  # (N, 12) servo targets sent, rad
+    base_positions: np.ndarray  # (N, 3) m, measured after each control step
+    joint_positions: np.ndarray  # (N, 12) rad, measured after each control step
     reward: MoveReward = field(default_factory=lambda: MoveReward(0.0, {}))
 
     @property
@@ -137,6 +139,7 @@ def move_foot(
     tip = math.radians(limits.tip_limit_deg)
 
     sent = np.empty((max_steps, 12))
+    measured = np.empty((max_steps, 18))
     margins = np.empty(max_steps)
     min_face = math.inf
     max_drift = 0.0
@@ -157,6 +160,7 @@ def move_foot(
             on_control_step(world)
 
         omega = world.omega()
+        measured[steps - 1] = omega
         if not np.all(np.isfinite(omega)) or np.linalg.norm(world.base_velocity()) > limits.explode_speed:
             status = "numerical"
             break
@@ -191,6 +195,8 @@ def move_foot(
         max_support_drift=max_drift,
         support_margin_trace=margins[:steps].copy(),
         targets=sent[:steps].copy(),
+        base_positions=measured[:steps, :3].copy(),
+        joint_positions=measured[:steps, 6:].copy(),
     )
     outcome.reward = move_reward(outcome, weights)
     return outcome

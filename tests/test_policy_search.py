@@ -1,0 +1,116 @@
+"""PEGASUS policy search: deterministic scenarios, worker-count independence, resume."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from quadclimb.artifacts import ArtifactError
+from quadclimb.lowlevel.params import DEFAULT_INITIAL, read_params_artifact, save_params
+from quadclimb.lowlevel.tasks import load_tasks
+from quadclimb.policy_search import (
+    Coordinates,
+    ProcessExecutor,
+    SearchSettings,
+    SerialExecutor,
+    TrainingRun,
+    hill_climb,
+    make_scenarios,
+    train,
+)
+
+TINY_TASKS = """\
+schema_version: 1
+kind: lowlevel_tasks
+tasks:
+  - {name: lf_flat, obstacle: flat, foot: lf, goal: [0.03, 0.0]}
+  - {name: rr_up, obstacle: step2_6cm, foot: rr, goal: [0.05, 0.0], body: {x: 0.145}}
+"""
+TINY = SearchSettings(iterations=2, coords_per_iteration=2)
+
+
+@pytest.fixture()
+def tiny_tasks(tmp_path: Path) -> Path:
+    path = tmp_path / "tasks.yaml"
+    path.write_text(TINY_TASKS)
+    return path
+
+
+@pytest.fixture()
+def initial_file(tmp_path: Path) -> Path:
+    return save_params(DEFAULT_INITIAL, tmp_path / "initial.yaml", {"command": "test"})
+
+
+def test_scenarios_are_frozen_by_their_seed():
+    a, b = make_scenarios(3, 4), make_scenarios(3, 4)
+    assert a == b
+    assert make_scenarios(4, 4) != a
+    assert a[0].servo_noise_std == 0.0 and a[0].friction_scale == 1.0 and a[0].mass_scale == 1.0
+    assert all(s.servo_noise_std > 0 for s in a[1:])
+    assert len({s.seed for s in a}) == 4
+    # the per-move noise stream is part of the scenario too
+    assert np.array_equal(a[1].rng().normal(size=5), b[1].rng().normal(size=5))
+
+
+def test_coordinates_round_trip_within_bounds():
+    coords = Coordinates()
+    x = coords.to_search(DEFAULT_INITIAL)
+    back = coords.to_params(x, DEFAULT_INITIAL.pitch_weight)
+    assert np.allclose(back.to_vector(), np.clip(DEFAULT_INITIAL.to_vector(), coords.lower, coords.upper))
+    far = coords.to_params(x + 100.0, 0.0).to_vector()
+    assert np.all(far <= coords.upper + 1e-12)
+
+
+def test_one_and_two_workers_find_identical_parameters(tiny_tasks: Path):
+    tasks = load_tasks(tiny_tasks)
+    scenarios = make_scenarios(1, 2)
+    serial = hill_climb(DEFAULT_INITIAL, tasks, scenarios, SerialExecutor(), seed=5, settings=TINY)
+    with ProcessExecutor(2) as pool:
+        parallel = hill_climb(DEFAULT_INITIAL, tasks, scenarios, pool, seed=5, settings=TINY)
+    assert serial.x == parallel.x
+    assert serial.objective == parallel.objective
+    assert [r["accepted"] for r in serial.history] == [r["accepted"] for r in parallel.history]
+    assert serial.iteration == 2 and len(serial.history) == 3
+
+
+def test_resume_after_a_kill_equals_the_uninterrupted_run(tiny_tasks: Path, initial_file: Path, tmp_path: Path):
+    whole = tmp_path / "whole" / "params.yaml"
+    train(tiny_tasks, initial_file, whole, scenarios=1, seed=2, workers=1, settings=TINY)
+
+    class Killed(Exception):
+        pass
+
+    def kill_after_first(state):
+        if state.iteration == 1:
+            raise Killed  # the checkpoint of iteration 1 is already on disk, as after SIGKILL
+
+    cut = tmp_path / "cut" / "params.yaml"
+    with pytest.raises(Killed):
+        train(tiny_tasks, initial_file, cut, scenarios=1, seed=2, workers=1, settings=TINY, on_iteration=kill_after_first)
+    run = TrainingRun(cut)
+    assert run.checkpoint.exists() and not cut.exists()  # no half-written final artifact
+    assert json.loads(run.checkpoint.read_text())["state"]["iteration"] == 1
+    assert not list(cut.parent.glob(".*.tmp"))
+
+    train(tiny_tasks, initial_file, cut, scenarios=1, seed=2, workers=1, settings=TINY, resume=True)
+    a, prov_a = read_params_artifact(whole)
+    b, prov_b = read_params_artifact(cut)
+    assert a == b
+    assert prov_a["objective"] == prov_b["objective"]
+    assert TrainingRun(whole).curve_csv.read_text().splitlines()[1:] and TrainingRun(whole).curve_png.exists()
+    whole_rows = [r.split(",")[:4] for r in TrainingRun(whole).curve_csv.read_text().splitlines()]
+    cut_rows = [r.split(",")[:4] for r in run.curve_csv.read_text().splitlines()]
+    assert whole_rows == cut_rows  # identical learning curve, wall times aside
+
+
+def test_resume_refuses_a_checkpoint_of_another_search(tiny_tasks: Path, initial_file: Path, tmp_path: Path):
+    out = tmp_path / "p.yaml"
+    one = SearchSettings(iterations=1, coords_per_iteration=1)
+    train(tiny_tasks, initial_file, out, scenarios=1, seed=2, workers=1, settings=one)
+    with pytest.raises(ArtifactError, match="fingerprint.seed"):
+        train(tiny_tasks, initial_file, out, scenarios=1, seed=3, workers=1, settings=one, resume=True)
+    with pytest.raises(ArtifactError, match="checkpoint"):
+        train(tiny_tasks, initial_file, tmp_path / "none.yaml", scenarios=1, seed=2, workers=1, settings=one, resume=True)
