@@ -15,6 +15,12 @@ Why U^f comes after the projection: ∇_Ω U^f = Σ_j J_jᵀ ∂U^f/∂u^j is a 
 columns, so projecting it onto the nullspace of Φᵀ removes it exactly — it would never act. The
 paper keeps U^f "because of errors in the linearization used by the nullspace projection", i.e.
 as a correction the projection must not cancel, which is what adding it afterwards does.
+
+U^f is evaluated at the measured state, as the appendix writes it. We also tried it at the
+commanded configuration (measured body, servo targets), which sees the servos' lag as support-foot
+error: it fought every body shift, sank the body 1.5 cm and rolled it 8 degrees during a 5 cm
+flat stride, and reached 23 of the 26 training moves against 26 of 26 at the measured state
+(hand-set parameters, noise-free).
 """
 
 from __future__ import annotations
@@ -75,10 +81,8 @@ class FootController:
         self.step_index = 0
         self.last_terms: ActiveTerms | None = None
 
-    def direction(self, omega: np.ndarray, targets: np.ndarray | None = None) -> tuple[np.ndarray, float]:
-        """ĝ* (18,) for the measured state Ω, and the support margin ξ (m) it was computed at.
-        `targets` (12,), the servo targets now, place the constraint potential (see module doc);
-        without them it is evaluated at Ω."""
+    def direction(self, omega: np.ndarray) -> tuple[np.ndarray, float]:
+        """ĝ* (18,) for the measured state Ω, and the support margin ξ (m) it was computed at."""
         p = self.params
         s = self.support
         feet, jac, cg, jcg = self.kin.fk_and_jacobians(omega, with_cg=True)
@@ -109,14 +113,6 @@ class FootController:
         # (Φ 18x12): the body shifts over four fixed feet instead of dragging the fourth.
         held = self._all_feet if terms.centering else s
         g_star = project_nullspace(support_jacobian(jac, held), g)
-        if targets is not None:
-            # U^f at the commanded configuration: the measured body with the servo targets. The
-            # planted feet cannot move, so the measured support feet show almost no error; the
-            # targets' feet show where the servos are pushing them, which is the error to undo.
-            commanded = np.concatenate([omega[:6], targets])
-            feet_cmd, jac_cmd = self.kin.fk_and_jacobians(commanded)
-        else:
-            feet_cmd, jac_cmd = feet, jac
-        dUf = constraint_potential(feet_cmd[s], self.support_start, p)[1]
-        g_star -= dUf.reshape(9) @ jac_cmd[s].reshape(9, N_STATE)
+        dUf = constraint_potential(feet[s], self.support_start, p)[1]
+        g_star -= dUf.reshape(9) @ jac[s].reshape(9, N_STATE)
         return g_star, xi

@@ -148,7 +148,7 @@ def move_foot(
     steps = 0
     foot_error = float(np.linalg.norm(feet_start[foot] - goal))
     for steps in range(1, max_steps + 1):
-        direction, xi = controller.direction(omega, targets)
+        direction, xi = controller.direction(omega)
         delta = np.clip(settings.step_size * direction[6:], -max_delta, max_delta)
         targets = np.clip(targets + delta, world.robot.lower, world.robot.upper)
         command = targets if servo_noise_std <= 0.0 else targets + rng.normal(0.0, servo_noise_std, 12)
