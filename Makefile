@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: help setup demo test bench clean
+.PHONY: help setup demo test bench clean artifacts train-lowlevel labels value eval-lowlevel
 
 help:  ## list the targets
 	@grep -E '^[a-zA-Z_-]+:.*## ' $(MAKEFILE_LIST) | sed -E 's/:.*## /\t/' | expand -t 22
@@ -25,6 +25,30 @@ test: $(STAMP)  ## run the test suite
 
 bench: $(STAMP)  ## run the benchmarks, writing bench/results.json
 	$(PY) scripts/bench.py --out bench/results.json
+
+# Regenerating the learned artifacts under configs/ (long: these are not tests). Each recipe is
+# the exact command whose provenance the artifact records.
+QC := $(VENV)/bin/quadclimb
+
+train-lowlevel: $(STAMP)  ## PEGASUS policy search -> configs/params/lowlevel.yaml (~30 min on 2 cores)
+	$(QC) train-lowlevel --tasks configs/lowlevel/tasks.yaml --initial configs/params/lowlevel_initial.yaml \
+		--pitch-weight 300 --scenarios 3 --iterations 40 --coords 6 --workers 2 --seed 0 \
+		--out configs/params/lowlevel.yaml
+
+eval-lowlevel: $(STAMP)  ## shipped vs initial parameters on the held-out moves, 5 noise scenarios
+	$(QC) eval-lowlevel --tasks configs/lowlevel/heldout.yaml --params configs/params/lowlevel.yaml --scenarios 5 --workers 2
+	$(QC) eval-lowlevel --tasks configs/lowlevel/heldout.yaml --params configs/params/lowlevel.yaml --scenarios 5 --workers 2 --pitch-weight 0
+	$(QC) eval-lowlevel --tasks configs/lowlevel/heldout.yaml --params configs/params/lowlevel_initial.yaml --scenarios 5 --workers 2 --pitch-weight 300
+
+labels: $(STAMP)  ## demonstration + suboptimal footsteps on the 2.6 cm step -> configs/labels/step2_6cm.yaml
+	$(QC) label-footsteps --obstacle step2_6cm --params configs/params/lowlevel.yaml \
+		--out configs/labels/step2_6cm.yaml --workers 2
+
+value: $(STAMP)  ## the QP of eq. 10 on those labels -> configs/params/value.yaml
+	$(QC) fit-value --labels configs/labels/step2_6cm.yaml --method qp --alpha 0.01 --beta 1 --gamma 0.9 \
+		--out configs/params/value.yaml
+
+artifacts: train-lowlevel labels value  ## regenerate every learned artifact, in order
 
 clean:  ## remove .venv, build files and outputs
 	rm -rf $(VENV) build *.egg-info out runs bench .pytest_cache

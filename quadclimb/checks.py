@@ -28,19 +28,48 @@ def _check_lowlevel_params(path: Path) -> str:
     return "low-level controller parameters (20)"
 
 
-# kind -> checker; later stages register theirs here.
+def _check_tasks(path: Path) -> str:
+    from quadclimb.lowlevel.tasks import load_tasks
+
+    return f"{len(load_tasks(path))} single-foot tasks"
+
+
+def _check_value(path: Path) -> str:
+    from quadclimb.highlevel.features import FEATURE_NAMES
+    from quadclimb.highlevel.value import load_value
+
+    fit = load_value(path, FEATURE_NAMES)
+    return f"value weights ({fit.method}, {len(fit.theta)} features)"
+
+
+def _check_labels(path: Path) -> str:
+    from quadclimb.highlevel.labels import load_labels
+
+    data, document = load_labels(path)
+    return f"footstep labels: {len(document['states'])} states, {len(data.r_opt)} tuples"
+
+
+def _check_plan(path: Path) -> str:
+    from quadclimb.highlevel.replay import check_plan_file
+
+    return check_plan_file(path)
+
+
+def _check_hand_labels(path: Path) -> str:
+    from quadclimb.highlevel.labels import load_hand_labels
+
+    return f"{len(load_hand_labels(path))} hand-labelled footsteps"
+
+
+# kind -> checker (each imports its stage lazily, so `check` on a terrain stays light)
 CHECKERS: dict[str, Callable[[Path], str]] = {
     "lowlevel_params": _check_lowlevel_params,
+    "lowlevel_tasks": _check_tasks,
+    "value_weights": _check_value,
+    "footstep_labels": _check_labels,
+    "footstep_hand_labels": _check_hand_labels,
+    "footstep_plan": _check_plan,
 }
-
-
-def _register_optional() -> None:
-    """Checkers of stages that may not be present in every build of the package."""
-    try:
-        from quadclimb.lowlevel.tasks import load_tasks
-    except ImportError:
-        return
-    CHECKERS.setdefault("lowlevel_tasks", lambda p: f"{len(load_tasks(p))} single-foot tasks")
 
 
 def peek_kind(path: Path) -> str | None:
@@ -64,7 +93,6 @@ def peek_kind(path: Path) -> str | None:
 def check_file(path: str | Path) -> str:
     """Validate one file; return a one-line summary, or raise ConfigError / ArtifactError."""
     path = Path(path)
-    _register_optional()
     kind = peek_kind(path)
     if kind is None:
         return _check_terrain(path)

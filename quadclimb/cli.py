@@ -208,6 +208,126 @@ def move(
         raise typer.Exit(1)
 
 
+DEFAULT_LABELS = CONFIGS / "labels" / "step2_6cm.yaml"
+DEFAULT_VALUE = CONFIGS / "params" / "value.yaml"
+
+
+@app.command("label-footsteps")
+def label_footsteps_command(
+    ctx: typer.Context,
+    obstacle: ObstacleOption = "step2_6cm",
+    out: Annotated[Path, typer.Option(help="Labels file to write (YAML).")] = Path("labels.yaml"),
+    params: Annotated[Optional[Path], typer.Option(help="Low-level parameters (default: the shipped ones).")] = None,
+    hand_labels: Annotated[Optional[Path], typer.Option(help="Optimal placements given by hand (YAML) instead of searching.")] = None,
+    width: Annotated[int, typer.Option(help="Beam width of the progress-only search for the demonstration.", min=1)] = 2,
+    workers: Annotated[int, typer.Option(help="Worker processes for the simulated moves.", min=1)] = 1,
+) -> None:
+    """One successful footstep sequence plus simulated suboptimal alternatives (section IV-C)."""
+    from quadclimb.highlevel.commands import run_label_footsteps
+
+    with bad_input_exits():
+        path, states, tuples = run_label_footsteps(
+            obstacle, params or _default_params(), out, hand_labels, workers, width, _command_line(ctx), typer.echo
+        )
+    typer.echo(f"wrote {path}: {states} states, {tuples} (state, optimal, suboptimal) tuples")
+
+
+@app.command("fit-value")
+def fit_value_command(
+    ctx: typer.Context,
+    labels: Annotated[Path, typer.Option(help="Labels from label-footsteps.")] = DEFAULT_LABELS,
+    method: Annotated[str, typer.Option(help="qp (eq. 10), bellman (eq. 9 only) or td (TD(0) on its own experience).")] = "qp",
+    alpha: Annotated[float, typer.Option(help="Ridge weight on ||theta||^2.", min=0.0)] = 0.01,
+    beta: Annotated[float, typer.Option(help="Weight of the squared Bellman error (0 = supervised only).", min=0.0)] = 1.0,
+    gamma: Annotated[float, typer.Option(help="Discount factor.", min=0.0, max=0.9999)] = 0.9,
+    out: Annotated[Path, typer.Option(help="Value weights to write (YAML).")] = Path("value.yaml"),
+    td_episodes: Annotated[int, typer.Option(help="TD: episodes of random placements to learn from.", min=1)] = 20,
+    td_epochs: Annotated[int, typer.Option(help="TD: passes over the experience.", min=1)] = 200,
+    td_lr: Annotated[float, typer.Option(help="TD: step size (standardised features).", min=0.0)] = 0.01,
+    seed: Annotated[int, typer.Option(help="TD: seeds the experience and the update order.")] = 0,
+) -> None:
+    """Learn the linear value function V(s) = theta . phi(s) (eq. 10, or a baseline)."""
+    from quadclimb.highlevel.commands import run_fit_value
+    from quadclimb.highlevel.value import ValueFitError
+
+    with bad_input_exits():
+        try:
+            fit = run_fit_value(labels, method, alpha, beta, gamma, out, _command_line(ctx), td_episodes, td_epochs, td_lr, seed)
+        except ValueFitError as error:
+            raise ConfigError(labels, f"--method {method}", str(error)) from None
+    delta = "n/a" if fit.delta is None else f"{fit.delta:.4g}"
+    held = "n/a" if fit.n_satisfied is None else f"{fit.n_satisfied}/{fit.n_tuples}"
+    rmse = "n/a" if fit.bellman_rmse is None else f"{fit.bellman_rmse:.4g}"
+    typer.echo(f"method {fit.method}: margin delta {delta}, margin constraints holding {held}, Bellman RMSE {rmse}")
+    typer.echo(f"wrote {out}")
+
+
+@app.command()
+def plan(
+    ctx: typer.Context,
+    obstacle: ObstacleOption,
+    params: Annotated[Optional[Path], typer.Option(help="Low-level parameters (default: the shipped ones).")] = None,
+    value: Annotated[Path, typer.Option(help="Value weights from fit-value.")] = DEFAULT_VALUE,
+    beam_width: Annotated[int, typer.Option(help="Beam width (paper: 10).", min=1)] = 10,
+    actions: Annotated[int, typer.Option(help="Placements per footstep (paper: 15).")] = 15,
+    workers: Annotated[int, typer.Option(help="Worker processes expanding nodes.", min=1)] = 2,
+    max_steps: Annotated[Optional[int], typer.Option(help="Footsteps before giving up.", min=1)] = None,
+    greedy: Annotated[bool, typer.Option(help="One-step lookahead (eq. 7) instead of beam search.")] = False,
+    out: Annotated[Optional[Path], typer.Option(help="Plan directory (default runs/plan-<obstacle>-<time>/).")] = None,
+    gif: Annotated[bool, typer.Option(help="Also render climb.gif (an open-loop replay).")] = False,
+) -> None:
+    """Plan footsteps over an obstacle by beam search with the learned value function."""
+    from quadclimb.highlevel.commands import run_plan
+
+    def progress(depth, beam, best) -> None:
+        typer.echo(f"depth {depth:2d}  beam {len(beam):2d}  best score {best.score:8.3f}  CG x {best.state.cg[0]:+.3f} m", err=True)
+
+    with bad_input_exits():
+        try:
+            result, plan_json = run_plan(
+                obstacle, params or _default_params(), value, beam_width, actions, workers, max_steps, greedy, out, gif,
+                _command_line(ctx), on_depth=progress,
+            )
+        except KeyboardInterrupt:
+            typer.echo("\ninterrupted: no plan written", err=True)
+            raise typer.Exit(EXIT_INTERRUPTED) from None
+    best = result.best
+    sim_time = best.state.sim_time
+    verdict = "reached the goal" if result.success else f"did not reach the goal ({result.search.stop_reason})"
+    typer.echo(
+        f"{verdict}: {len(best.path)} footsteps, {sim_time:.1f} s simulated, return {best.g:.2f}, "
+        f"{result.moves_simulated} moves simulated in {result.wall_s:.1f} s"
+    )
+    typer.echo(f"wrote {plan_json.parent}")
+    if not result.success:
+        raise typer.Exit(1)
+
+
+@app.command()
+def replay(
+    plan_json: Annotated[Path, typer.Argument(help="plan.json written by `quadclimb plan`.")],
+    obstacle: Annotated[Optional[str], typer.Option("--obstacle", "-o", help="Terrain to replay on (default: the plan's; must match its hash).")] = None,
+    noise: Annotated[Optional[int], typer.Option("--noise", help="Replay under perturbed friction and servo noise drawn from this seed.")] = None,
+    gif: Annotated[Optional[Path], typer.Option(help="Render the replay to this GIF.")] = None,
+    mp4: Annotated[Optional[Path], typer.Option(help="Render the replay to this MP4.")] = None,
+    fps: Annotated[Optional[float], typer.Option(help="Frames per second of the video (default: real time).", min=1.0)] = None,
+    frame_every: Annotated[Optional[int], typer.Option(help="Control rows per video frame.", min=1)] = None,
+    width: Annotated[int, typer.Option(help="Video width in pixels.", min=64, max=1920)] = 400,
+    height: Annotated[int, typer.Option(help="Video height in pixels.", min=64, max=1080)] = 300,
+) -> None:
+    """Execute a plan's servo trajectory open-loop in a fresh simulator (paper footnote 11)."""
+    from quadclimb.highlevel.replay import MediaDependencyError, format_report, replay_plan_file
+
+    with bad_input_exits():
+        try:
+            result = replay_plan_file(plan_json, obstacle, noise, gif, mp4, fps, frame_every, width, height)
+        except MediaDependencyError as error:
+            raise ConfigError("<command line>", "--mp4", str(error)) from None
+    typer.echo(format_report(result))
+    if not result.success:
+        raise typer.Exit(1)
+
+
 def main() -> None:  # pragma: no cover - console entry point
     app()
 

@@ -75,9 +75,32 @@ def bench_kinematics() -> dict[str, float]:
     return {f"{name}_us": value for name, value in run().items()}
 
 
+def bench_lowlevel() -> dict[str, float]:
+    """Single-foot moves: the controller's cost next to the raw simulation, and rollouts per
+    second through the policy search's executors on 1 and 2 workers."""
+    from quadclimb.lowlevel.bench import bench_lowlevel as run
+
+    return run()
+
+
+def bench_training_record() -> dict[str, float]:
+    """The wall time of the `train-lowlevel` run that produced the shipped parameters, as its
+    artifact recorded it (not re-run here: it takes tens of minutes)."""
+    from quadclimb.lowlevel.params import read_params_artifact
+    from quadclimb.robot import PACKAGE_ROOT
+
+    shipped = PACKAGE_ROOT / "configs" / "params" / "lowlevel.yaml"
+    if not shipped.exists():
+        return {}
+    _, prov = read_params_artifact(shipped)
+    return {"train_lowlevel_shipped_wall_s": float(prov.get("wall_s_total", float("nan"))), "train_lowlevel_shipped_workers": float(prov.get("workers", 0))}
+
+
 BENCHES: dict[str, Bench] = {
     "simulation": bench_simulation,
     "kinematics": bench_kinematics,
+    "lowlevel": bench_lowlevel,
+    "training": bench_training_record,
 }
 
 # metric -> (comparison, goal). Foundation issue: FK + all four foot Jacobians under 40 us per
@@ -85,6 +108,10 @@ BENCHES: dict[str, Bench] = {
 TARGETS: dict[str, tuple[str, float]] = {
     "fk_and_jacobians_us": ("<", 40.0),
     "project_nullspace_us": ("<", 10.0),
+    # Low-level issue: the controller and bookkeeping add at most 50% to the raw simulation time
+    # of a rollout; the shipped train-lowlevel run took under 60 minutes on 2 workers.
+    "move_overhead_fraction_of_sim": ("<", 0.5),
+    "train_lowlevel_shipped_wall_s": ("<", 3600.0),
 }
 
 

@@ -1,0 +1,202 @@
+"""The library side of `label-footsteps`, `fit-value` and `plan`: one function per command, so
+the CLI only parses and prints."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from quadclimb.artifacts import provenance
+from quadclimb.config import ConfigError, load_terrain, resolve_obstacle
+from quadclimb.highlevel.features import FEATURE_NAMES
+from quadclimb.highlevel.labels import label_footsteps, load_hand_labels, load_labels, save_labels
+from quadclimb.highlevel.mdp import FootstepMDP, PlannerSettings
+from quadclimb.highlevel.planner import PlanResult, plan_footsteps
+from quadclimb.highlevel.value import (
+    Transitions,
+    ValueFit,
+    fit_bellman_only,
+    fit_qp,
+    fit_td,
+    load_value,
+    save_value,
+)
+from quadclimb.lowlevel.params import ControllerParams, load_params
+from quadclimb.policy_search import make_executor
+
+# --actions N: the placement grid (len(stride_dx) x len(stride_dy)) for N placements.
+ACTION_GRIDS: dict[int, tuple[tuple[float, ...], tuple[float, ...]]] = {
+    15: ((-0.01, 0.01, 0.03, 0.05, 0.07), (-0.015, 0.0, 0.015)),
+    9: ((0.01, 0.04, 0.07), (-0.015, 0.0, 0.015)),
+    5: ((-0.01, 0.01, 0.03, 0.05, 0.07), (0.0,)),
+    25: ((-0.01, 0.01, 0.03, 0.05, 0.07), (-0.03, -0.015, 0.0, 0.015, 0.03)),
+}
+
+
+def planner_settings(actions: int = 15, max_steps: int | None = None, gamma: float | None = None) -> PlannerSettings:
+    if actions not in ACTION_GRIDS:
+        raise ConfigError("<command line>", "--actions", f"one of {sorted(ACTION_GRIDS)} placements")
+    dx, dy = ACTION_GRIDS[actions]
+    settings = replace(PlannerSettings(), stride_dx=dx, stride_dy=dy)
+    if max_steps is not None:
+        settings = replace(settings, max_steps=max_steps)
+    if gamma is not None:
+        settings = replace(settings, gamma=gamma)
+    return settings
+
+
+def _with_pitch(params: ControllerParams, pitch_weight: float | None) -> ControllerParams:
+    if pitch_weight is None:
+        return params
+    return ControllerParams.from_vector(params.to_vector(), pitch_weight=pitch_weight)
+
+
+def run_label_footsteps(
+    obstacle: str,
+    params_path: Path,
+    out: Path,
+    hand_labels: Path | None,
+    workers: int,
+    width: int,
+    command: str,
+    say: Callable[[str], None],
+) -> tuple[Path, int, int]:
+    """Returns (labels file, distinct states, tuples)."""
+    path = resolve_obstacle(obstacle)
+    terrain = load_terrain(path)
+    params = load_params(params_path)
+    hand = load_hand_labels(hand_labels) if hand_labels is not None else None
+    settings = planner_settings()
+    with make_executor(workers) as executor:
+        labelled = label_footsteps(terrain, params, settings, executor, width=width, hand_steps=hand, on_progress=say)
+    configs = {"obstacle": path, "params": params_path}
+    if hand_labels is not None:
+        configs["hand_labels"] = hand_labels
+    prov = provenance(command=command, seed=None, configs=configs, planner_settings=_plain(settings))
+    save_labels(out, labelled, prov)
+    return out, len(labelled), sum(len(s.suboptimal) for s in labelled)
+
+
+def _plain(settings: PlannerSettings) -> dict:
+    from dataclasses import asdict
+
+    return {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(settings).items()}
+
+
+def gather_td_experience(
+    obstacle: Path,
+    params: ControllerParams,
+    episodes: int,
+    seed: int,
+    settings: PlannerSettings,
+    max_steps: int,
+) -> Transitions:
+    """Experience for the TD baseline without labels: episodes of uniformly random placements
+    on the training terrain until a move fails, the goal is reached, or `max_steps`."""
+    rng = np.random.default_rng(np.random.SeedSequence([seed, 31]))
+    mdp = FootstepMDP(load_terrain(obstacle), params, settings)
+    phi_s, rewards, phi_next, done = [], [], [], []
+    try:
+        for _ in range(episodes):
+            state = mdp.root()
+            for _step in range(max_steps):
+                actions = mdp.actions(state)
+                t = mdp.step(state, actions[int(rng.integers(len(actions)))])
+                phi_s.append(mdp.features(state))
+                rewards.append(t.reward)
+                phi_next.append(mdp.features(t.state))
+                done.append(bool(t.terminal))
+                if t.terminal:
+                    break
+                state = t.state
+    finally:
+        mdp.close()
+    return Transitions(np.array(phi_s), np.array(rewards), np.array(phi_next), np.array(done))
+
+
+def run_fit_value(
+    labels: Path,
+    method: str,
+    alpha: float,
+    beta: float,
+    gamma: float,
+    out: Path,
+    command: str,
+    td_episodes: int = 20,
+    td_epochs: int = 200,
+    td_lr: float = 0.01,
+    seed: int = 0,
+) -> ValueFit:
+    data, document = load_labels(labels)
+    if method == "qp":
+        fit = fit_qp(data, alpha=alpha, beta=beta, gamma=gamma)
+    elif method == "bellman":
+        fit = fit_bellman_only(data, alpha=alpha, gamma=gamma)
+    elif method == "td":
+        configs = document["provenance"].get("configs", {})
+        from quadclimb.robot import PACKAGE_ROOT
+
+        obstacle = PACKAGE_ROOT / configs["obstacle"]["path"] if "obstacle" in configs else resolve_obstacle("step2_6cm")
+        params_path = PACKAGE_ROOT / configs["params"]["path"] if "params" in configs else None
+        params = load_params(params_path) if params_path and params_path.exists() else load_params(_shipped_params())
+        experience = gather_td_experience(obstacle, params, td_episodes, seed, planner_settings(), 32)
+        fit = fit_td(experience, gamma=gamma, alpha_lr=td_lr, epochs=td_epochs, rng=np.random.default_rng(seed), data=data)
+    else:
+        raise ConfigError("<command line>", "--method", "one of qp, bellman, td")
+    prov = provenance(command=command, seed=seed, configs={"labels": labels})
+    save_value(out, fit, FEATURE_NAMES, prov)
+    return fit
+
+
+def _shipped_params() -> Path:
+    from quadclimb.robot import PACKAGE_ROOT
+
+    trained = PACKAGE_ROOT / "configs" / "params" / "lowlevel.yaml"
+    return trained if trained.exists() else PACKAGE_ROOT / "configs" / "params" / "lowlevel_initial.yaml"
+
+
+def default_plan_dir(obstacle: Path) -> Path:
+    stamp = datetime.now(timezone.utc).strftime("%Y%m%d-%H%M%S")
+    return Path("runs") / f"plan-{obstacle.stem}-{stamp}"
+
+
+def run_plan(
+    obstacle: str,
+    params_path: Path,
+    value_path: Path,
+    width: int,
+    actions: int,
+    workers: int,
+    max_steps: int | None,
+    greedy: bool,
+    out: Path | None,
+    gif: bool,
+    command: str,
+    on_depth=None,
+) -> tuple[PlanResult, Path]:
+    from quadclimb.highlevel.plan_io import render_plan_gif, write_plan
+    from quadclimb.sim import SimSettings
+
+    path = resolve_obstacle(obstacle)
+    terrain = load_terrain(path)
+    params = load_params(params_path)
+    fit = load_value(value_path, FEATURE_NAMES)
+    settings = planner_settings(actions, max_steps)
+    with make_executor(workers) as executor:
+        result = plan_footsteps(terrain, params, fit.value, executor, width=width, settings=settings, greedy=greedy, on_depth=on_depth)
+    out_dir = out or default_plan_dir(path)
+    prov = provenance(
+        command=command,
+        seed=None,
+        configs={"obstacle": path, "params": params_path, "value": value_path},
+        workers=workers,
+    )
+    plan_json = write_plan(result, out_dir, terrain, params, prov, SimSettings())
+    if gif:
+        render_plan_gif(out_dir, plan_json)
+    return result, plan_json

@@ -1,0 +1,201 @@
+"""The footstep MDP of section IV: states, the 15 placements, F(s, a), R(s, a) and the goal test.
+
+- State: the simulator state after the last footstep (a `CompactState`, so it can be sent to
+  another process) plus the number of footsteps taken, which fixes the foot to move next in the
+  crawl order LF, RR, RF, LR (footnote 5). Ω, the feet and the CG are kept beside it for the
+  features and the goal test.
+- Action: a target for the next foot, one of `len(stride_dx) x len(stride_dy)` = 15 placements
+  around its nominal position — the nominal stance's foot position carried by the body's current
+  pose (x, y, yaw) — offset by (dx, dy) in the body frame; z is the terrain height there plus the
+  foot radius.
+- Transition F(s, a): the low-level controller's move from s in the deterministic simulator
+  (noise-free), the same `move_foot` policy search trained.
+- Reward (section IV-A): + `progress_weight` per metre of CG progress along +x, − `time_weight`
+  per simulated second the move took, − `failure_penalty` when the low-level move fails.
+- Goal (DESIGN.md): all four feet and the CG beyond goal.x, standing on four feet with |roll|,
+  |pitch| below `upright_limit_deg`; a non-foot touch fails the move already.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from quadclimb.config import TerrainConfig
+from quadclimb.highlevel.features import feature_vector
+from quadclimb.highlevel.search import Transition
+from quadclimb.kinematics import get_kinematics
+from quadclimb.lowlevel.move import MoveLimits, MoveOutcome, move_foot
+from quadclimb.lowlevel.params import ControllerParams
+from quadclimb.robot import CRAWL_ORDER, LEG_NAMES, nominal_stance
+from quadclimb.sim import CompactState, World
+
+
+@dataclass(frozen=True)
+class PlannerSettings:
+    """The footstep MDP's constants (not learned)."""
+
+    stride_dx: tuple[float, ...] = (-0.01, 0.01, 0.03, 0.05, 0.07)  # m, body frame, from nominal
+    stride_dy: tuple[float, ...] = (-0.015, 0.0, 0.015)  # m, body frame (+ = left)
+    gamma: float = 0.9
+    progress_weight: float = 100.0  # reward per m of CG progress toward the goal (+x)
+    time_weight: float = 0.5  # cost per simulated second of a move
+    failure_penalty: float = 100.0  # "very large negative reward" for a failed low-level move
+    upright_limit_deg: float = 15.0
+    max_steps: int = 32  # footsteps before a plan gives up
+
+    @property
+    def n_actions(self) -> int:
+        return len(self.stride_dx) * len(self.stride_dy)
+
+
+@dataclass(frozen=True)
+class FootAction:
+    index: int  # position in the action grid, 0..n_actions-1
+    foot: int  # 0..3
+    offset: tuple[float, float]  # (dx, dy) m, body frame, from the nominal position
+    target: tuple[float, float, float]  # world, the foot centre
+
+    def describe(self) -> str:
+        return f"{LEG_NAMES[self.foot]} -> ({self.target[0]:.3f}, {self.target[1]:.3f}, {self.target[2]:.3f})"
+
+
+@dataclass(frozen=True, eq=False)
+class PlanState:
+    compact: CompactState
+    omega: np.ndarray  # (18,)
+    feet: np.ndarray  # (4, 3) world foot centres
+    cg: np.ndarray  # (3,)
+    steps: int  # footsteps taken so far
+    sim_time: float  # s of simulated motion so far (settling excluded)
+
+    @property
+    def next_foot(self) -> int:
+        return CRAWL_ORDER[self.steps % 4]
+
+
+@dataclass
+class StepRecord:
+    """What one footstep did, for the plan report and the trajectory file."""
+
+    status: str
+    duration: float
+    reward_parts: dict[str, float]
+    outcome: MoveOutcome = field(repr=False)
+
+
+class FootstepMDP:
+    """The footstep MDP on one terrain, with its own simulator (one per process)."""
+
+    def __init__(
+        self,
+        terrain: TerrainConfig,
+        params: ControllerParams,
+        settings: PlannerSettings = PlannerSettings(),
+        limits: MoveLimits = MoveLimits(),
+    ):
+        self.cfg = terrain
+        self.params = params
+        self.settings = settings
+        self.limits = limits
+        self.world = World(terrain)
+        self.kin = get_kinematics(self.world.robot)
+        self.stance = nominal_stance(self.world.robot)
+        self._rng = np.random.default_rng(0)  # noise-free moves never draw from it
+
+    def close(self) -> None:
+        self.world.close()
+
+    # -- states ---------------------------------------------------------------------------
+    def _state_here(self, steps: int, sim_time: float) -> PlanState:
+        omega = self.world.omega()
+        feet, _, cg, _ = self.kin.fk_and_jacobians(omega, with_cg=True)
+        return PlanState(self.world.compact_state(), omega, feet, cg, steps, sim_time)
+
+    def root(self) -> PlanState:
+        self.world.reset_to_start()
+        return self._state_here(0, 0.0)
+
+    def features(self, state: PlanState) -> np.ndarray:
+        return feature_vector(self.kin, self.world.terrain, self.cfg.goal_x, state.omega, state.next_foot, feet=state.feet)
+
+    def is_goal(self, state: PlanState, feet_in_contact: np.ndarray) -> bool:
+        limit = math.radians(self.settings.upright_limit_deg)
+        return bool(
+            np.all(state.feet[:, 0] > self.cfg.goal_x)
+            and state.cg[0] > self.cfg.goal_x
+            and np.all(feet_in_contact)
+            and abs(state.omega[3]) < limit
+            and abs(state.omega[4]) < limit
+        )
+
+    # -- actions --------------------------------------------------------------------------
+    def nominal_position(self, state: PlanState, foot: int) -> np.ndarray:
+        """The foot's nominal stance position (xy, world) under the body's current pose."""
+        x, y, yaw = state.omega[0], state.omega[1], state.omega[5]
+        c, s = math.cos(yaw), math.sin(yaw)
+        bx, by = self.stance.feet_body[foot, :2]
+        return np.array([x + c * bx - s * by, y + s * bx + c * by])
+
+    def actions(self, state: PlanState) -> list[FootAction]:
+        foot = state.next_foot
+        base = self.nominal_position(state, foot)
+        yaw = state.omega[5]
+        c, s = math.cos(yaw), math.sin(yaw)
+        offsets = [(dx, dy) for dx in self.settings.stride_dx for dy in self.settings.stride_dy]
+        xy = np.array([[base[0] + c * dx - s * dy, base[1] + s * dx + c * dy] for dx, dy in offsets])
+        z = self.world.terrain.height(xy) + self.world.robot.foot_radius
+        return [
+            FootAction(k, foot, (float(dx), float(dy)), (float(xy[k, 0]), float(xy[k, 1]), float(z[k])))
+            for k, (dx, dy) in enumerate(offsets)
+        ]
+
+    # -- transitions ----------------------------------------------------------------------
+    def step(self, state: PlanState, action: FootAction) -> Transition:
+        """F(s, a) and R(s, a): run the move from s in this MDP's simulator."""
+        if action.foot != state.next_foot:
+            raise ValueError(f"action moves {LEG_NAMES[action.foot]}, but {LEG_NAMES[state.next_foot]} is next")
+        self.world.set_compact_state(state.compact)
+        outcome = move_foot(self.world, action.foot, np.array(action.target), self.params, self._rng, limits=self.limits)
+        after = self._state_here(state.steps + 1, state.sim_time + outcome.duration)
+        failed = not outcome.reached
+        parts = {
+            "progress": self.settings.progress_weight * float(after.cg[0] - state.cg[0]),
+            "time": -self.settings.time_weight * outcome.duration,
+            "failure": -self.settings.failure_penalty if failed else 0.0,
+        }
+        success = not failed and self.is_goal(after, self.world.contacts().feet)
+        record = StepRecord(outcome.status, outcome.duration, parts, outcome)
+        return Transition(
+            action=action,
+            reward=float(sum(parts.values())),
+            state=after,
+            terminal=failed or success,
+            success=success,
+            info={"record": record},
+        )
+
+    def expand(self, state: PlanState, actions: list[FootAction] | None = None) -> list[Transition]:
+        return [self.step(state, a) for a in (actions if actions is not None else self.actions(state))]
+
+
+def plan_info(transition: Transition) -> dict[str, Any]:
+    """A footstep as plain data for plan.json."""
+    record: StepRecord = transition.info["record"]
+    action: FootAction = transition.action
+    return {
+        "foot": LEG_NAMES[action.foot],
+        "action_index": action.index,
+        "offset": list(action.offset),
+        "target": list(action.target),
+        "status": record.status,
+        "duration_s": record.duration,
+        "reward": transition.reward,
+        "reward_parts": record.reward_parts,
+        "final_foot_error_m": record.outcome.final_foot_error,
+        "max_support_drift_m": record.outcome.max_support_drift,
+        "min_support_margin_m": float(record.outcome.support_margin_trace.min()) if record.outcome.control_steps else None,
+    }

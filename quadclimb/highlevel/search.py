@@ -1,0 +1,422 @@
+"""Beam search over a deterministic MDP, guided by a value estimate (paper section IV-A, IV-C).
+
+The footstep planner picks a sequence of actions maximising the discounted return
+Σ_k γ^k R(s_k, a_k) (section IV-A). Eq. 7 is the one-step lookahead a = argmax R(s, a) + γ V̂(s');
+the paper does better with a multi-step lookahead, a beam search of width 10 over 15 discrete
+actions, with the deterministic simulator expanding nodes and the learned V̂ as the heuristic for
+the unexplored future. This module is that search and nothing else: it knows nothing about robots
+or simulators. States are opaque objects the caller's two functions understand:
+
+- ``expand(states) -> list[list[Transition]]`` takes the WHOLE beam at once, so the caller can run
+  the simulator for every node in parallel workers (this module never starts a process);
+- ``value(states) -> np.ndarray`` scores a batch of states with V̂.
+
+Scores. A node at depth d (the root has d = 0) carries g = Σ_{k<d} γ^k r_k, the discounted reward
+of its path. Its score estimates the return of the best plan through it:
+
+- open (non-terminal) node: score = g + γ^d V̂(state);
+- successful terminal node (goal reached): score = g, there is no future;
+- failed terminal node (the move failed): kept only as a record in ``SearchResult.failures``; it is
+  never expanded, never enters the beam and is never returned as a plan, whatever its reward.
+
+One depth of the search. Expand the beam in one ``expand`` call; children are generated in the
+order (rank of the parent in the beam, position of the action in the parent's transition list).
+Every successful child is a candidate for the incumbent (best successful plan); every open child
+is a candidate for the next beam. The next beam is the ``width`` open children with the highest
+score, sorted by score, descending; ties keep generation order (a stable sort), so among equal
+scores the child of the better-ranked parent wins, then the lower action position. The incumbent
+changes only to a success with a strictly higher g, so among equal returns the first one found
+(shallower, then generation order) wins.
+
+Stopping rule (exact). With ``prune=True`` (default) a node enters the next beam only if its score
+is strictly greater than the incumbent's g: under the score's own estimate it cannot lead to a
+better plan otherwise. The search stops when the beam is empty (every open child was dominated,
+or there was no open child) or when depth ``max_depth`` has been generated. The rule keeps the
+optimum when V̂ never underestimates V* (an admissible heuristic, as in A*); with an
+underestimating V̂ (V̂ = 0 and positive rewards, say) it may stop at a shallow success whose
+return a deeper plan would beat. ``prune=False`` disables it: the search then runs until the beam
+is empty or ``max_depth``, and returns the highest-return success generated.
+
+Result. The best plan is the incumbent if a success was found; otherwise the best partial plan:
+the open node (the root included) with the highest score among all generated, ties to the first
+generated. A failed node is never the plan; with every move failing the plan is the empty root.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any, Generic, TypeVar
+
+import numpy as np
+
+S = TypeVar("S")
+
+__all__ = [
+    "DepthLog",
+    "ExpandFn",
+    "Node",
+    "OnDepthFn",
+    "SearchResult",
+    "Transition",
+    "ValueFn",
+    "beam_search",
+    "greedy_search",
+]
+
+
+@dataclass(frozen=True, eq=False)
+class Transition(Generic[S]):
+    """The result of taking ``action`` in a node's state: F(s, a) and R(s, a).
+
+    ``terminal`` means the node must not be expanded further; it is either a success (the goal is
+    reached, ``success=True``) or a failure (``success=False``, e.g. the low-level move failed).
+    ``info`` carries whatever the caller wants in the plan report (reward parts, move time, ...).
+    Compared by identity (``eq=False``): states and info may hold numpy arrays.
+    """
+
+    action: Any
+    reward: float
+    state: S
+    terminal: bool = False
+    success: bool = False
+    info: Mapping[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if self.success and not self.terminal:
+            raise ValueError(f"Transition(action={self.action!r}): success=True requires terminal=True")
+        if not math.isfinite(float(self.reward)):
+            raise ValueError(f"Transition(action={self.action!r}): reward must be finite, got {self.reward!r}")
+
+    @property
+    def failed(self) -> bool:
+        """A terminal transition that did not reach the goal."""
+        return self.terminal and not self.success
+
+
+@dataclass(frozen=True, eq=False)
+class Node(Generic[S]):
+    """A search node, parent-free: it carries its whole path.
+
+    ``g`` is the discounted reward of the path, Σ_k γ^k r_k; ``score`` the estimated return of the
+    best plan through the node (see the module docstring); ``path`` the actions and
+    ``transitions`` the transitions taken from the root (empty for the root).
+    """
+
+    state: S
+    depth: int
+    g: float
+    path: tuple[Any, ...]
+    transitions: tuple[Transition[S], ...]
+    score: float
+
+    @property
+    def actions(self) -> tuple[Any, ...]:
+        """Alias of ``path``: the plan's actions in order."""
+        return self.path
+
+    @property
+    def terminal(self) -> bool:
+        return bool(self.transitions) and self.transitions[-1].terminal
+
+    @property
+    def success(self) -> bool:
+        return bool(self.transitions) and self.transitions[-1].success
+
+    @property
+    def failed(self) -> bool:
+        return bool(self.transitions) and self.transitions[-1].failed
+
+
+@dataclass(frozen=True)
+class DepthLog:
+    """What happened when the nodes of ``depth`` were generated.
+
+    ``beam_size`` is the size of the beam kept at this depth (after pruning); ``best_score`` the
+    score of the best plan so far (the incumbent's g once a success exists); ``best_success_g``
+    the incumbent's g, or None.
+    """
+
+    depth: int
+    beam_size: int
+    n_generated: int
+    n_failed: int
+    n_success: int
+    n_pruned: int
+    best_score: float
+    best_success_g: float | None
+
+
+@dataclass(frozen=True, eq=False)
+class SearchResult(Generic[S]):
+    """Outcome of a search.
+
+    ``best`` is the plan (incumbent success, else best partial plan); ``n_expanded`` counts the
+    nodes passed to ``expand`` over all calls, ``n_expand_calls`` the calls; ``n_generated`` the
+    transitions returned; ``depth_reached`` the deepest depth generated; ``stop_reason`` one of
+    ``"max_depth"``, ``"dominated"`` (the last beam was emptied by pruning), ``"exhausted"`` (no
+    open child left); ``failures`` every failed node, in generation order.
+    """
+
+    success: bool
+    best: Node[S]
+    n_expanded: int
+    n_expand_calls: int
+    n_generated: int
+    n_failed: int
+    depth_reached: int
+    stop_reason: str
+    log: tuple[DepthLog, ...]
+    failures: tuple[Node[S], ...]
+
+
+ExpandFn = Callable[[list[Any]], Sequence[Sequence[Transition[Any]]]]
+ValueFn = Callable[[list[Any]], Any]
+OnDepthFn = Callable[[int, tuple[Node[Any], ...], Node[Any]], None]
+
+
+def _check_args(width: int, max_depth: int, gamma: float) -> None:
+    if int(width) != width or width < 1:
+        raise ValueError(f"width must be an integer >= 1, got {width!r}")
+    if int(max_depth) != max_depth or max_depth < 0:
+        raise ValueError(f"max_depth must be an integer >= 0, got {max_depth!r}")
+    if not 0.0 <= gamma <= 1.0:
+        raise ValueError(f"gamma must be in [0, 1], got {gamma!r}")
+
+
+def _values(value: ValueFn, states: list[Any]) -> np.ndarray:
+    """One batched call to V̂, checked: shape (n,), finite."""
+    v = np.asarray(value(states), dtype=float)
+    if v.shape != (len(states),):
+        raise ValueError(f"value() returned shape {v.shape} for {len(states)} states, expected ({len(states)},)")
+    if not np.all(np.isfinite(v)):
+        raise ValueError("value() returned a non-finite value")
+    return v
+
+
+def _expand(parents: Sequence[Node[Any]], expand: ExpandFn, value: ValueFn, gamma: float) -> list[Node[Any]]:
+    """Expand ``parents`` (all at the same depth) in one ``expand`` call and score the children.
+
+    Children come back in generation order: (parent rank, action position). V̂ is evaluated in one
+    batch over the open children only (terminal children have no future).
+    """
+    depth = parents[0].depth
+    out = expand([p.state for p in parents])
+    if len(out) != len(parents):
+        raise ValueError(f"expand() returned {len(out)} transition lists for {len(parents)} states")
+    reward_discount = gamma**depth  # reward of the step taken at depth d is weighted γ^d
+    future_discount = gamma ** (depth + 1)
+    pending: list[tuple[Node[Any], Transition[Any], float]] = []
+    for parent, transitions in zip(parents, out):
+        for tr in transitions:
+            if not isinstance(tr, Transition):
+                raise TypeError(f"expand() must return Transition objects, got {type(tr).__name__}")
+            pending.append((parent, tr, parent.g + reward_discount * float(tr.reward)))
+    open_states = [tr.state for _, tr, _ in pending if not tr.terminal]
+    v = _values(value, open_states) if open_states else np.empty(0)
+    children: list[Node[Any]] = []
+    k = 0
+    for parent, tr, g in pending:
+        if tr.terminal:
+            score = g
+        else:
+            score = g + future_discount * float(v[k])
+            k += 1
+        children.append(
+            Node(
+                state=tr.state,
+                depth=depth + 1,
+                g=g,
+                path=parent.path + (tr.action,),
+                transitions=parent.transitions + (tr,),
+                score=score,
+            )
+        )
+    return children
+
+
+def _root(root_state: Any, value: ValueFn) -> Node[Any]:
+    return Node(state=root_state, depth=0, g=0.0, path=(), transitions=(), score=float(_values(value, [root_state])[0]))
+
+
+def beam_search(
+    root_state: S,
+    expand: ExpandFn,
+    value: ValueFn,
+    width: int = 10,
+    *,
+    max_depth: int,
+    gamma: float,
+    prune: bool = True,
+    on_depth: OnDepthFn | None = None,
+) -> SearchResult[S]:
+    """Beam search maximising the discounted return, V̂ as heuristic (paper IV-C; rules in the
+    module docstring).
+
+    Args:
+        root_state: the state the plan starts from (never terminal).
+        expand: ``expand(states)`` -> one list of Transitions per state, same order; called once
+            per depth with the whole beam.
+        value: ``value(states)`` -> V̂ of each state, shape (n,), in reward units; called once for
+            the root and once per depth on the open children.
+        width: beam width (paper: 10). Width 1 is the greedy eq. 7 policy; a wider beam recovers
+            from a misleading V̂ at the cost of ``width`` times more expansions per depth.
+        max_depth: the longest plan considered, in actions (footsteps).
+        gamma: discount factor in [0, 1].
+        prune: drop beam nodes whose score does not beat the best success found (stopping rule).
+        on_depth: progress callback ``on_depth(depth, beam, best)`` after each depth, with the new
+            beam and the current best plan.
+
+    Returns:
+        A SearchResult; ``best.path`` is the plan.
+    """
+    _check_args(width, max_depth, gamma)
+    root = _root(root_state, value)
+    beam: tuple[Node[S], ...] = (root,)
+    incumbent: Node[S] | None = None
+    best_partial = root
+    failures: list[Node[S]] = []
+    log: list[DepthLog] = []
+    n_expanded = n_calls = n_generated = 0
+    depth_reached = 0
+    n_pruned = 0
+    for depth in range(1, max_depth + 1):
+        if not beam:
+            break
+        children = _expand(beam, expand, value, gamma)
+        n_expanded += len(beam)
+        n_calls += 1
+        n_generated += len(children)
+        depth_reached = depth
+        open_children: list[Node[S]] = []
+        n_success = 0
+        for c in children:  # generation order, so strict '>' keeps the first of equals
+            if c.failed:
+                failures.append(c)
+            elif c.success:
+                n_success += 1
+                if incumbent is None or c.g > incumbent.g:
+                    incumbent = c
+            else:
+                open_children.append(c)
+                if c.score > best_partial.score:
+                    best_partial = c
+        scores = np.array([c.score for c in open_children], dtype=float)
+        order = np.argsort(-scores, kind="stable")[:width]
+        selected = [open_children[i] for i in order]
+        if prune and incumbent is not None:
+            kept = [c for c in selected if c.score > incumbent.g]
+        else:
+            kept = selected
+        n_pruned = len(selected) - len(kept)
+        beam = tuple(kept)
+        best = incumbent if incumbent is not None else best_partial
+        log.append(
+            DepthLog(
+                depth=depth,
+                beam_size=len(beam),
+                n_generated=len(children),
+                n_failed=sum(c.failed for c in children),
+                n_success=n_success,
+                n_pruned=n_pruned,
+                best_score=best.score,
+                best_success_g=None if incumbent is None else incumbent.g,
+            )
+        )
+        if on_depth is not None:
+            on_depth(depth, beam, best)
+    if beam:
+        stop_reason = "max_depth"
+    else:
+        stop_reason = "dominated" if n_pruned > 0 else "exhausted"
+    return SearchResult(
+        success=incumbent is not None,
+        best=incumbent if incumbent is not None else best_partial,
+        n_expanded=n_expanded,
+        n_expand_calls=n_calls,
+        n_generated=n_generated,
+        n_failed=len(failures),
+        depth_reached=depth_reached,
+        stop_reason=stop_reason,
+        log=tuple(log),
+        failures=tuple(failures),
+    )
+
+
+def greedy_search(
+    root_state: S,
+    expand: ExpandFn,
+    value: ValueFn,
+    *,
+    max_depth: int,
+    gamma: float,
+    prune: bool = True,
+    on_depth: OnDepthFn | None = None,
+) -> SearchResult[S]:
+    """The one-step lookahead of eq. 7, applied repeatedly: from the current state take
+    argmax_a R(s, a) + γ V̂(s') over the open children (first action on ties), remembering the best
+    success seen; stop when no open child is left, when (``prune``) the best open child does not
+    beat the best success, or at ``max_depth``. Same rules, arguments and result as
+    ``beam_search`` with ``width=1`` (the tests check they agree exactly); written on its own as
+    the plain reading of eq. 7.
+    """
+    _check_args(1, max_depth, gamma)
+    node: Node[S] | None = _root(root_state, value)
+    incumbent: Node[S] | None = None
+    best_partial = node
+    failures: list[Node[S]] = []
+    log: list[DepthLog] = []
+    n_generated = n_calls = depth_reached = 0
+    stop_reason = "max_depth"
+    for depth in range(1, max_depth + 1):
+        children = _expand([node], expand, value, gamma)
+        n_calls += 1
+        n_generated += len(children)
+        depth_reached = depth
+        choice: Node[S] | None = None
+        n_success = 0
+        for c in children:
+            if c.failed:
+                failures.append(c)
+            elif c.success:
+                n_success += 1
+                if incumbent is None or c.g > incumbent.g:
+                    incumbent = c
+            else:
+                if choice is None or c.score > choice.score:  # eq. 7 argmax, first on ties
+                    choice = c
+                if c.score > best_partial.score:
+                    best_partial = c
+        dominated = prune and choice is not None and incumbent is not None and choice.score <= incumbent.g
+        node = None if choice is None or dominated else choice
+        best = incumbent if incumbent is not None else best_partial
+        log.append(
+            DepthLog(
+                depth=depth,
+                beam_size=0 if node is None else 1,
+                n_generated=len(children),
+                n_failed=sum(c.failed for c in children),
+                n_success=n_success,
+                n_pruned=1 if dominated else 0,
+                best_score=best.score,
+                best_success_g=None if incumbent is None else incumbent.g,
+            )
+        )
+        if on_depth is not None:
+            on_depth(depth, () if node is None else (node,), best)
+        if node is None:
+            stop_reason = "dominated" if dominated else "exhausted"
+            break
+    return SearchResult(
+        success=incumbent is not None,
+        best=incumbent if incumbent is not None else best_partial,
+        n_expanded=n_calls,
+        n_expand_calls=n_calls,
+        n_generated=n_generated,
+        n_failed=len(failures),
+        depth_reached=depth_reached,
+        stop_reason=stop_reason,
+        log=tuple(log),
+        failures=tuple(failures),
+    )

@@ -1,0 +1,114 @@
+"""The footstep MDP, the parallel beam expansion and the labelling rules (few, short moves)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from quadclimb.config import ConfigError, load_terrain, resolve_obstacle
+from quadclimb.highlevel.commands import ACTION_GRIDS, planner_settings
+from quadclimb.highlevel.features import FEATURE_NAMES
+from quadclimb.highlevel.labels import load_hand_labels, progress_heuristic, suboptimal_actions
+from quadclimb.highlevel.mdp import FootstepMDP, PlannerSettings
+from quadclimb.highlevel.planner import plan_footsteps
+from quadclimb.lowlevel.params import DEFAULT_INITIAL
+from quadclimb.policy_search import ProcessExecutor, SerialExecutor
+from quadclimb.robot import CRAWL_ORDER
+
+PARAMS = DEFAULT_INITIAL
+
+
+@pytest.fixture(scope="module")
+def step_mdp():
+    mdp = FootstepMDP(load_terrain(resolve_obstacle("step2_6cm")), PARAMS)
+    yield mdp
+    mdp.close()
+
+
+def test_actions_are_the_grid_around_the_nominal_position_on_the_terrain(step_mdp):
+    root = step_mdp.root()
+    assert root.next_foot == CRAWL_ORDER[0] == 0
+    actions = step_mdp.actions(root)
+    assert len(actions) == PlannerSettings().n_actions == 15
+    nominal = step_mdp.nominal_position(root, 0)
+    r = step_mdp.world.robot.foot_radius
+    for a in actions:
+        assert a.foot == 0
+        assert a.target[0] == pytest.approx(nominal[0] + a.offset[0], abs=1e-3)  # yaw ~ 0 at the start
+        on_step = a.target[0] > 0.10
+        assert a.target[2] == pytest.approx((0.026 if on_step else 0.0) + r)
+    assert {a.index for a in actions} == set(range(15))
+
+
+def test_step_is_deterministic_and_its_reward_adds_up(step_mdp):
+    root = step_mdp.root()
+    action = step_mdp.actions(root)[9]  # dx 0.05, dy 0: onto the step
+    a = step_mdp.step(root, action)
+    b = step_mdp.step(root, action)
+    assert a.reward == b.reward
+    assert np.array_equal(a.state.omega, b.state.omega)
+    parts = a.info["record"].reward_parts
+    assert a.reward == pytest.approx(sum(parts.values()))
+    assert parts["progress"] == pytest.approx(100.0 * (a.state.cg[0] - root.cg[0]))
+    assert a.state.steps == 1 and a.state.next_foot == CRAWL_ORDER[1]
+    assert a.state.sim_time == pytest.approx(a.info["record"].duration)
+    with pytest.raises(ValueError, match="is next"):
+        step_mdp.step(a.state, action)  # LF again, but RR moves next
+
+
+def test_goal_test_needs_all_feet_and_the_cg_past_the_line(step_mdp):
+    root = step_mdp.root()
+    assert not step_mdp.is_goal(root, np.ones(4, bool))
+    shifted = type(root)(root.compact, root.omega, root.feet + [0.3, 0, 0], root.cg + [0.3, 0, 0], 0, 0.0)
+    assert step_mdp.is_goal(shifted, np.ones(4, bool))
+    assert not step_mdp.is_goal(shifted, np.array([True, True, True, False]))
+
+
+def test_parallel_expansion_finds_the_same_plan_as_serial():
+    cfg = load_terrain(resolve_obstacle("flat"))
+    settings = planner_settings(9, max_steps=2)
+    serial = plan_footsteps(cfg, PARAMS, progress_heuristic, SerialExecutor(), width=2, settings=settings)
+    with ProcessExecutor(2) as pool:
+        parallel = plan_footsteps(cfg, PARAMS, progress_heuristic, pool, width=2, settings=settings)
+    assert [a.index for a in serial.best.path] == [a.index for a in parallel.best.path]
+    assert serial.best.g == parallel.best.g
+    assert serial.moves_simulated == parallel.moves_simulated == 9 + 2 * 9
+
+
+def test_suboptimal_rules_cover_the_paper_kinds(step_mdp):
+    root = step_mdp.root()
+    best = step_mdp.actions(root)[9]
+    alternatives = suboptimal_actions(step_mdp, root, best)
+    rules = {rule for rule, _ in alternatives}
+    assert rules == {"short", "backward", "edge", "destabilise", "overreach"}
+    assert 20 <= len(alternatives) <= 30
+    offsets = [a.offset for _, a in alternatives]
+    assert best.offset not in offsets and len(set(offsets)) == len(offsets)
+    edge = [a for rule, a in alternatives if rule == "edge"]
+    assert all(abs(abs(a.target[0] - 0.10) - 0.005) < 1e-3 for a in edge)
+
+
+def test_action_grids_and_bad_action_counts():
+    for n, (dx, dy) in ACTION_GRIDS.items():
+        assert planner_settings(n).n_actions == n == len(dx) * len(dy)
+    with pytest.raises(ConfigError, match="--actions"):
+        planner_settings(7)
+
+
+def test_hand_labels_file(tmp_path: Path):
+    good = tmp_path / "hand.yaml"
+    good.write_text("schema_version: 1\nkind: footstep_hand_labels\nsteps: [[0.05, 0.0], [0.07, 0.015]]\n")
+    assert load_hand_labels(good) == [(0.05, 0.0), (0.07, 0.015)]
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("schema_version: 1\nkind: footstep_hand_labels\nsteps: [[0.05], [0.07, 0.015]]\n")
+    with pytest.raises(ConfigError, match=r"steps\[0\]"):
+        load_hand_labels(bad)
+
+
+def test_progress_heuristic_prefers_progress():
+    phi = np.zeros((2, len(FEATURE_NAMES)))
+    phi[:, FEATURE_NAMES.index("cg_to_goal")] = [0.2, 0.1]
+    values = progress_heuristic(phi)
+    assert values[1] > values[0]
