@@ -6,8 +6,8 @@
   features and the goal test.
 - Action: a target for the next foot, one of `len(stride_dx) x len(stride_dy)` = 15 placements
   around its nominal position — the nominal stance's foot position carried by the body's current
-  pose (x, y, yaw) — offset by (dx, dy) in the body frame; z is the terrain height there plus the
-  foot radius.
+  position and turned to the direction of travel — offset by (dx, dy) along and across that
+  direction; z is the terrain height there plus the foot radius.
 - Transition F(s, a): the low-level controller's move from s in the deterministic simulator
   (noise-free), the same `move_foot` policy search trained.
 - Reward (section IV-A): + `progress_weight` per metre of CG progress along +x, − `time_weight`
@@ -104,6 +104,7 @@ class FootstepMDP:
         self.world = World(terrain)
         self.kin = get_kinematics(self.world.robot)
         self.stance = nominal_stance(self.world.robot)
+        self.heading = math.radians(terrain.start_yaw_deg)  # rad, the direction of travel
         self._rng = np.random.default_rng(0)  # noise-free moves never draw from it
 
     def close(self) -> None:
@@ -134,8 +135,11 @@ class FootstepMDP:
 
     # -- actions --------------------------------------------------------------------------
     def nominal_position(self, state: PlanState, foot: int) -> np.ndarray:
-        """The foot's nominal stance position (xy, world) under the body's current pose."""
-        x, y, yaw = state.omega[0], state.omega[1], state.omega[5]
+        """The foot's nominal stance position (xy, world): the nominal stance carried by the
+        body's current position, turned to the direction of travel (the start yaw) rather than
+        the body's current yaw. Turned with the body, a few degrees of yaw drift rotated every
+        later placement with it and the gait walked off sideways (measured on step4cm)."""
+        x, y, yaw = state.omega[0], state.omega[1], self.heading
         c, s = math.cos(yaw), math.sin(yaw)
         bx, by = self.stance.feet_body[foot, :2]
         return np.array([x + c * bx - s * by, y + s * bx + c * by])
@@ -143,7 +147,7 @@ class FootstepMDP:
     def actions(self, state: PlanState) -> list[FootAction]:
         foot = state.next_foot
         base = self.nominal_position(state, foot)
-        yaw = state.omega[5]
+        yaw = self.heading
         c, s = math.cos(yaw), math.sin(yaw)
         offsets = [(dx, dy) for dx in self.settings.stride_dx for dy in self.settings.stride_dy]
         xy = np.array([[base[0] + c * dx - s * dy, base[1] + s * dx + c * dy] for dx, dy in offsets])

@@ -149,7 +149,12 @@ def move_foot(
     foot_error = float(np.linalg.norm(feet_start[foot] - goal))
     for steps in range(1, max_steps + 1):
         direction, xi = controller.direction(omega)
-        delta = np.clip(settings.step_size * direction[6:], -max_delta, max_delta)
+        delta = settings.step_size * direction[6:]
+        # Servo speed: scale the whole step down rather than clipping joints one by one, which
+        # would bend ĝ* out of the nullspace and push the support feet against the ground.
+        overshoot = float(np.max(np.abs(delta) / max_delta))
+        if overshoot > 1.0:
+            delta /= overshoot
         targets = np.clip(targets + delta, world.robot.lower, world.robot.upper)
         command = targets if servo_noise_std <= 0.0 else targets + rng.normal(0.0, servo_noise_std, 12)
         world.set_targets(command)
