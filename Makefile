@@ -32,7 +32,7 @@ QC := $(VENV)/bin/quadclimb
 
 train-lowlevel: $(STAMP)  ## PEGASUS policy search -> configs/params/lowlevel.yaml (~30 min on 2 cores)
 	$(QC) train-lowlevel --tasks configs/lowlevel/tasks.yaml --initial configs/params/lowlevel_initial.yaml \
-		--pitch-weight 300 --scenarios 3 --iterations 40 --coords 6 --workers 2 --seed 0 \
+		--pitch-weight 300 --scenarios 5 --iterations 25 --coords 4 --workers 2 --seed 0 \
 		--out configs/params/lowlevel.yaml
 
 eval-lowlevel: $(STAMP)  ## shipped vs initial parameters on the held-out moves, 5 noise scenarios

@@ -28,10 +28,12 @@ tasks:
   goal: [0.035, 0.0]
 - name: lr_flat_35_after_three
   obstacle: flat
+  body: {x: 0.02}    # the body has followed the three feet that already stepped 3 cm: LR lags
   stance:
-    lf: [0.03, 0.0]
-    rr: [0.03, 0.0]
-    rf: [0.03, 0.0]
+    lf: [0.01, 0.0]
+    rr: [0.01, 0.0]
+    rf: [0.01, 0.0]
+    lr: [-0.02, 0.0]
   foot: lr
   goal: [0.035, 0.0]
 - name: rf_side_out_15

@@ -35,10 +35,12 @@ tasks:
   goal: [0.04, 0.0]
 - name: lr_flat_50_after_three
   obstacle: flat
+  body: {x: 0.03}    # the body has followed the three feet that already stepped 4 cm: LR lags
   stance:
-    lf: [0.04, 0.0]
-    rr: [0.04, 0.0]
-    rf: [0.04, 0.0]
+    lf: [0.01, 0.0]
+    rr: [0.01, 0.0]
+    rf: [0.01, 0.0]
+    lr: [-0.03, 0.0]
   foot: lr
   goal: [0.05, 0.0]
 - name: lf_flat_20_back
