@@ -17,7 +17,7 @@ $(STAMP): pyproject.toml
 
 setup: $(STAMP)  ## create .venv and install quadclimb with its test extras
 
-demo: $(STAMP)  ## render every shipped obstacle with the robot at its start pose into out/
+demo: $(STAMP)  ## render the obstacles, plan the 4 cm step, replay the plan to out/step4cm_replay.gif
 	$(PY) scripts/demo.py
 
 test: $(STAMP)  ## run the test suite
