@@ -65,14 +65,14 @@ def provenance(
         "package_version": __version__,
         "created_utc": datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
         "configs": {
-            role: {"path": _display_path(p), "sha256": sha256_file(p)} for role, p in (configs or {}).items()
+            role: {"path": display_path(p), "sha256": sha256_file(p)} for role, p in (configs or {}).items()
         },
     }
     block.update(extra)
     return block
 
 
-def _display_path(path: str | Path) -> str:
+def display_path(path: str | Path) -> str:
     """Paths inside the repository are recorded relative to it, so artifacts do not name one
     machine's checkout."""
     from quadclimb.robot import PACKAGE_ROOT

@@ -219,7 +219,7 @@ def label_footsteps_command(
     out: Annotated[Path, typer.Option(help="Labels file to write (YAML).")] = Path("labels.yaml"),
     params: Annotated[Optional[Path], typer.Option(help="Low-level parameters (default: the shipped ones).")] = None,
     hand_labels: Annotated[Optional[Path], typer.Option(help="Optimal placements given by hand (YAML) instead of searching.")] = None,
-    width: Annotated[int, typer.Option(help="Beam width of the progress-only search for the demonstration.", min=1)] = 2,
+    width: Annotated[int, typer.Option(help="Beam width of the progress-only search for the demonstration.", min=1)] = 10,
     workers: Annotated[int, typer.Option(help="Worker processes for the simulated moves.", min=1)] = 1,
 ) -> None:
     """One successful footstep sequence plus simulated suboptimal alternatives (section IV-C)."""
@@ -237,7 +237,7 @@ def fit_value_command(
     ctx: typer.Context,
     labels: Annotated[Path, typer.Option(help="Labels from label-footsteps.")] = DEFAULT_LABELS,
     method: Annotated[str, typer.Option(help="qp (eq. 10), bellman (eq. 9 only) or td (TD(0) on its own experience).")] = "qp",
-    alpha: Annotated[float, typer.Option(help="Ridge weight on ||theta||^2.", min=0.0)] = 0.01,
+    alpha: Annotated[float, typer.Option(help="Ridge weight on ||theta||^2 (standardised features).", min=0.0)] = 0.001,
     beta: Annotated[float, typer.Option(help="Weight of the squared Bellman error (0 = supervised only).", min=0.0)] = 1.0,
     gamma: Annotated[float, typer.Option(help="Discount factor.", min=0.0, max=0.9999)] = 0.9,
     out: Annotated[Path, typer.Option(help="Value weights to write (YAML).")] = Path("value.yaml"),

@@ -144,7 +144,7 @@ def label_footsteps(
     params: ControllerParams,
     settings: PlannerSettings = PlannerSettings(),
     executor: Executor | None = None,
-    width: int = 2,
+    width: int = 10,
     hand_steps: list[tuple[float, float]] | None = None,
     on_progress: Callable[[str], None] | None = None,
 ) -> list[LabelledState]:

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from quadclimb.artifacts import atomic_save_npz, atomic_write_text, sha256_file, write_artifact
+from quadclimb.artifacts import atomic_save_npz, atomic_write_text, display_path, sha256_file, write_artifact
 from quadclimb.config import TerrainConfig
 from quadclimb.highlevel.mdp import plan_info
 from quadclimb.highlevel.planner import PlanResult
@@ -85,7 +85,7 @@ def write_plan(
         footsteps.append(info)
     final = result.best.state
     payload = {
-        "obstacle": {"name": terrain.name, "path": str(terrain.path), "sha256": terrain.sha256},
+        "obstacle": {"name": terrain.name, "path": display_path(terrain.path), "sha256": terrain.sha256},
         "success": bool(result.success),
         "footsteps": footsteps,
         "totals": {
