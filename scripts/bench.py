@@ -96,11 +96,34 @@ def bench_training_record() -> dict[str, float]:
     return {"train_lowlevel_shipped_wall_s": float(prov.get("wall_s_total", float("nan"))), "train_lowlevel_shipped_workers": float(prov.get("workers", 0))}
 
 
+def bench_plan() -> dict[str, float]:
+    """Wall time of planning the 4 cm step with the shipped parameters and value weights, on 1
+    and 2 worker processes (one run each: a plan takes tens of seconds), and whether it climbed."""
+    import tempfile
+
+    from quadclimb.highlevel.commands import run_plan
+    from quadclimb.robot import PACKAGE_ROOT
+
+    params = PACKAGE_ROOT / "configs" / "params" / "lowlevel.yaml"
+    value = PACKAGE_ROOT / "configs" / "params" / "value.yaml"
+    if not (params.exists() and value.exists()):
+        return {}
+    out: dict[str, float] = {}
+    for workers in (1, 2):
+        with tempfile.TemporaryDirectory() as tmp:
+            result, _ = run_plan("step4cm", params, value, 10, 15, workers, None, False, Path(tmp), False, "bench")
+        out[f"plan_step4cm_{workers}_workers_s"] = result.wall_s
+        out["plan_step4cm_success"] = float(result.success)
+        out["plan_step4cm_moves_simulated"] = float(result.moves_simulated)
+    return out
+
+
 BENCHES: dict[str, Bench] = {
     "simulation": bench_simulation,
     "kinematics": bench_kinematics,
     "lowlevel": bench_lowlevel,
     "training": bench_training_record,
+    "plan": bench_plan,
 }
 
 # metric -> (comparison, goal). Foundation issue: FK + all four foot Jacobians under 40 us per
@@ -112,6 +135,8 @@ TARGETS: dict[str, tuple[str, float]] = {
     # of a rollout; the shipped train-lowlevel run took under 60 minutes on 2 workers.
     "move_overhead_fraction_of_sim": ("<", 0.5),
     "train_lowlevel_shipped_wall_s": ("<", 3600.0),
+    # Planner issue: plan step4cm.yaml in under 60 s on 2 workers.
+    "plan_step4cm_2_workers_s": ("<", 60.0),
 }
 
 

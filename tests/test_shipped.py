@@ -1,0 +1,54 @@
+"""The learned artifacts under configs/ (and the committed 4 cm plan) load and still do their job
+on a small case. Regenerating them is `make artifacts`, not a test."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from quadclimb.config import resolve_obstacle
+from quadclimb.highlevel.features import FEATURE_NAMES
+from quadclimb.highlevel.labels import load_labels
+from quadclimb.highlevel.replay import check_terrain, load_plan, replay
+from quadclimb.highlevel.value import load_value, margins_for
+from quadclimb.lowlevel.move import WorldPool, run_task_move
+from quadclimb.lowlevel.params import read_params_artifact
+from quadclimb.lowlevel.tasks import FootTask
+from quadclimb.policy_search import make_scenarios
+from quadclimb.robot import PACKAGE_ROOT
+
+CONFIGS = PACKAGE_ROOT / "configs"
+
+
+def test_shipped_lowlevel_parameters_load_with_their_recipe_and_step_up():
+    params, prov = read_params_artifact(CONFIGS / "params" / "lowlevel.yaml")
+    assert prov["command"].startswith("quadclimb train-lowlevel")
+    assert prov["seed"] == 0 and prov["scenarios"] >= 3
+    assert params.pitch_weight > 0  # trained with DESIGN.md's named pitch term
+    task = FootTask("lf_up_4", resolve_obstacle("step4cm"), 0, (-0.005, 0.0), 0.0, np.zeros((4, 2)), (0.06, 0.0))
+    pool = WorldPool()
+    try:
+        outcome = run_task_move(task, params, make_scenarios(0, 1)[0], pool=pool)
+    finally:
+        pool.close()
+    assert outcome.reached, outcome.status
+    assert outcome.max_support_drift < 0.01
+
+
+def test_shipped_labels_and_value_rank_the_demonstration_first():
+    data, document = load_labels(CONFIGS / "labels" / "step2_6cm.yaml")
+    assert len(document["states"]) >= 10 and len(data.r_opt) >= 200
+    assert "label-footsteps" in document["provenance"]["command"]
+    fit = load_value(CONFIGS / "params" / "value.yaml", FEATURE_NAMES)
+    assert fit.method == "qp"
+    margins = margins_for(fit.theta, data, fit.gamma)
+    # eq. 8 holds for most tuples (the fit records how many: 252 of 264 when it was made)
+    assert np.mean(margins > 0) > 0.9
+
+
+@pytest.mark.parametrize("plan_dir", ["step4cm"])
+def test_committed_plan_replays_open_loop_to_a_climb(plan_dir):
+    plan = load_plan(PACKAGE_ROOT / "results" / "plans" / plan_dir / "plan.json")
+    cfg = check_terrain(plan)
+    result = replay(plan, cfg)
+    assert result.success, result
