@@ -81,11 +81,12 @@ class FootController:
         self.step_index = 0
         self.last_terms: ActiveTerms | None = None
 
-    def direction(self, omega: np.ndarray) -> tuple[np.ndarray, float]:
-        """ĝ* (18,) for the measured state Ω, and the support margin ξ (m) it was computed at."""
+    def direction(self, omega: np.ndarray, fk: tuple | None = None) -> tuple[np.ndarray, float]:
+        """ĝ* (18,) for the measured state Ω, and the support margin ξ (m) it was computed at.
+        `fk`: `kin.fk_and_jacobians(omega, with_cg=True)` if the caller already has it."""
         p = self.params
         s = self.support
-        feet, jac, cg, jcg = self.kin.fk_and_jacobians(omega, with_cg=True)
+        feet, jac, cg, jcg = fk if fk is not None else self.kin.fk_and_jacobians(omega, with_cg=True)
         xi, dxi_dfeet, dxi_dcg = support_margin_grad(feet[s, :2], cg[:2])
         terms = self.phases.update(self.step_index, xi)
         self.step_index += 1

@@ -130,13 +130,16 @@ def move_foot(
     radius = world.robot.foot_radius
     support = [j for j in range(4) if j != foot]
     omega = world.omega()
-    feet_start = kin.foot_positions(omega)
+    # One kinematics pass per control step, shared by the checks and the next controller step.
+    fk = kin.fk_and_jacobians(omega, with_cg=True)
+    feet_start = fk[0]
     controller = FootController(kin, terrain, params, foot, np.asarray(goal, dtype=float), feet_start, settings)
     control_dt = world.settings.timestep * world.settings.steps_per_control
     max_steps = int(round(limits.max_duration / control_dt))
     max_delta = world.robot.max_velocity * control_dt  # rad per control step: servo speed
     targets = world.targets
     tip = math.radians(limits.tip_limit_deg)
+    explode_speed_sq = limits.explode_speed**2
 
     sent = np.empty((max_steps, 12))
     measured = np.empty((max_steps, 18))
@@ -148,7 +151,7 @@ def move_foot(
     steps = 0
     foot_error = float(np.linalg.norm(feet_start[foot] - goal))
     for steps in range(1, max_steps + 1):
-        direction, xi = controller.direction(omega)
+        direction, xi = controller.direction(omega, fk)
         delta = settings.step_size * direction[6:]
         # Servo speed: scale the whole step down rather than clipping joints one by one, which
         # would bend ĝ* out of the nullspace and push the support feet against the ground.
@@ -166,12 +169,16 @@ def move_foot(
 
         omega = world.omega()
         measured[steps - 1] = omega
-        if not np.all(np.isfinite(omega)) or np.linalg.norm(world.base_velocity()) > limits.explode_speed:
+        velocity = world.base_velocity()
+        if not np.all(np.isfinite(omega)) or float(velocity @ velocity) > explode_speed_sq:
             status = "numerical"
             break
-        feet = kin.foot_positions(omega)
-        foot_error = float(np.linalg.norm(feet[foot] - goal))
-        max_drift = max(max_drift, float(np.max(np.linalg.norm(feet[support] - feet_start[support], axis=1))))
+        fk = kin.fk_and_jacobians(omega, with_cg=True)
+        feet = fk[0]
+        to_goal = feet[foot] - goal
+        foot_error = math.sqrt(float(to_goal @ to_goal))
+        drift = feet[support] - feet_start[support]
+        max_drift = max(max_drift, math.sqrt(float(np.einsum("ij,ij->i", drift, drift).max())))
         min_face = min(min_face, vertical_face_distance(terrain, feet[foot], radius))
         contacts = world.contacts()
         if contacts.non_foot_links:
