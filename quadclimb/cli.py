@@ -86,6 +86,23 @@ DEFAULT_PARAMS = CONFIGS / "params" / "lowlevel.yaml"
 EXIT_INTERRUPTED = 130
 
 
+@contextlib.contextmanager
+def terminate_as_interrupt() -> Iterator[None]:
+    """Treat SIGTERM (a kill, a CI timeout) like Ctrl-C while a long command runs, so its
+    `finally` blocks run: the checkpoint already on disk stays, and the worker processes are
+    shut down instead of being left running without their parent."""
+    import signal
+
+    def raise_interrupt(signum, frame):  # noqa: ARG001 - signal handler signature
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, raise_interrupt)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 def _command_line(ctx: typer.Context) -> str:
     """The running command with every option spelled out, defaults included, so an artifact
     records exactly what made it (sys.argv would hide the defaults)."""
@@ -141,10 +158,11 @@ def train_lowlevel(
                     bar.update(done)
 
             try:
-                state = train(
-                    tasks, initial, out, scenarios, seed, workers, settings, resume, pitch_weight, progress,
-                    command=_command_line(ctx),
-                )
+                with terminate_as_interrupt():
+                    state = train(
+                        tasks, initial, out, scenarios, seed, workers, settings, resume, pitch_weight, progress,
+                        command=_command_line(ctx),
+                    )
             except KeyboardInterrupt:
                 typer.echo(f"\ninterrupted: finished iterations are kept in {run.checkpoint}; rerun with --resume", err=True)
                 raise typer.Exit(EXIT_INTERRUPTED) from None
@@ -284,10 +302,11 @@ def plan(
 
     with bad_input_exits():
         try:
-            result, plan_json = run_plan(
-                obstacle, params or _default_params(), value, beam_width, actions, workers, max_steps, greedy, out, gif,
-                _command_line(ctx), on_depth=progress,
-            )
+            with terminate_as_interrupt():
+                result, plan_json = run_plan(
+                    obstacle, params or _default_params(), value, beam_width, actions, workers, max_steps, greedy, out, gif,
+                    _command_line(ctx), on_depth=progress,
+                )
         except KeyboardInterrupt:
             typer.echo("\ninterrupted: no plan written", err=True)
             raise typer.Exit(EXIT_INTERRUPTED) from None

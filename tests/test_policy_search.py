@@ -114,3 +114,48 @@ def test_resume_refuses_a_checkpoint_of_another_search(tiny_tasks: Path, initial
         train(tiny_tasks, initial_file, out, scenarios=1, seed=3, workers=1, settings=one, resume=True)
     with pytest.raises(ArtifactError, match="checkpoint"):
         train(tiny_tasks, initial_file, tmp_path / "none.yaml", scenarios=1, seed=2, workers=1, settings=one, resume=True)
+
+
+def live_processes_in_group(pgid: int, wait_s: float = 10.0) -> list[str]:
+    """Processes of the group that are still running (zombies awaiting their reaper excluded)."""
+    import subprocess
+    import time
+
+    deadline = time.monotonic() + wait_s
+    while True:
+        listing = subprocess.run(["ps", "-o", "stat=,args=", "-g", str(pgid)], capture_output=True, text=True).stdout
+        live = [line for line in listing.splitlines() if line.strip() and not line.strip().startswith("Z")]
+        if not live or time.monotonic() > deadline:
+            return live
+        time.sleep(0.2)
+
+
+def test_sigterm_keeps_the_checkpoint_stops_the_workers_and_resume_finishes(tiny_tasks: Path, initial_file: Path, tmp_path: Path):
+    """A real kill of `quadclimb train-lowlevel` with two worker processes: exit 130 after the
+    first checkpoint, no process of its group left, and --resume reaches the uninterrupted result."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    out = tmp_path / "killed.yaml"
+    args = [sys.executable, "-m", "quadclimb.cli", "train-lowlevel", "--tasks", str(tiny_tasks), "--initial", str(initial_file),
+            "--scenarios", "1", "--iterations", "3", "--coords", "2", "--seed", "2", "--workers", "2", "--out", str(out)]
+    proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
+    checkpoint = TrainingRun(out).checkpoint
+    deadline = time.monotonic() + 120
+    while not checkpoint.exists() and time.monotonic() < deadline and proc.poll() is None:
+        time.sleep(0.05)
+    assert checkpoint.exists(), proc.communicate()
+    proc.send_signal(signal.SIGTERM)
+    _, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 130, stderr
+    assert b"--resume" in stderr and b"Traceback" not in stderr
+    assert not out.exists()
+    assert not live_processes_in_group(proc.pid)  # the workers went with it
+
+    resumed = subprocess.run(args + ["--resume"], capture_output=True, timeout=300)
+    assert resumed.returncode == 0, resumed.stderr
+    whole = tmp_path / "whole.yaml"
+    train(tiny_tasks, initial_file, whole, scenarios=1, seed=2, workers=1, settings=SearchSettings(iterations=3, coords_per_iteration=2))
+    assert read_params_artifact(out)[0] == read_params_artifact(whole)[0]
