@@ -10,7 +10,7 @@ import pytest
 from quadclimb.config import load_terrain, resolve_obstacle
 from quadclimb.kinematics import get_kinematics, support_jacobian
 from quadclimb.lowlevel.controller import FootController
-from quadclimb.lowlevel.move import MoveLimits, WorldPool, move_foot, run_task_move, vertical_face_distance
+from quadclimb.lowlevel.move import MoveLimits, WorldPool, run_task_move, vertical_face_distance
 from quadclimb.lowlevel.params import DEFAULT_INITIAL, ControllerParams
 from quadclimb.lowlevel.tasks import FootTask
 from quadclimb.policy_search import make_scenarios

@@ -3,7 +3,6 @@ the CLI only parses and prints."""
 
 from __future__ import annotations
 
-import math
 from dataclasses import replace
 from datetime import datetime, timezone
 from pathlib import Path

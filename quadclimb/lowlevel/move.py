@@ -16,7 +16,7 @@ Its reward is a total plus named parts, keyed like `RewardWeights`: `time` (−s
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
 
