@@ -100,6 +100,8 @@ def test_move_from_a_task_file_and_bad_task_names(tmp_path: Path):
         (ONE_TASK.replace("obstacle: flat", "obstacle: nosuch"), "tasks[0].obstacle"),
         (ONE_TASK.replace("lowlevel_tasks", "tasks"), "kind"),
         (ONE_TASK.replace("goal:", "gaol:"), "tasks[0].gaol"),
+        # a start stance no leg can take (the LF foot 9 cm further out than nominal)
+        (ONE_TASK.replace("foot: lf,", "stance: {lf: [0.0, 0.09]}, foot: lf,"), "tasks[0].stance"),
     ],
 )
 def test_bad_task_files_exit_2(tmp_path: Path, text: str, key: str):

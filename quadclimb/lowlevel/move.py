@@ -218,19 +218,30 @@ def move_foot(
 # Tasks: a move from a prepared start state
 
 
-def task_start_feet(task: "FootTask", world: "World") -> np.ndarray:
+def task_start_feet(task: "FootTask", terrain: Terrain, robot) -> np.ndarray:
     """The task's initial foot centres in the world: nominal stance plus the task's offsets,
     placed on the terrain."""
     from quadclimb.robot import nominal_stance
 
-    stance = nominal_stance(world.robot)
+    stance = nominal_stance(robot)
     yaw = math.radians(task.body_yaw_deg)
     c, s = math.cos(yaw), math.sin(yaw)
     xy_body = stance.feet_body[:, :2] + task.stance_offsets
     xy = np.column_stack([c * xy_body[:, 0] - s * xy_body[:, 1], s * xy_body[:, 0] + c * xy_body[:, 1]])
     xy += np.asarray(task.body_xy)
-    z = world.terrain.height(xy) + world.robot.foot_radius
+    z = terrain.height(xy) + robot.foot_radius
     return np.column_stack([xy, z])
+
+
+def task_start_pose(task: "FootTask", terrain: Terrain, robot) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(body position, body roll/pitch/yaw, feet) of the task's start: the body level, at its
+    nominal height above the mean foot height."""
+    from quadclimb.robot import nominal_stance
+
+    feet = task_start_feet(task, terrain, robot)
+    body_z = float(np.mean(feet[:, 2]) - robot.foot_radius) + nominal_stance(robot).body_height
+    body = np.array([task.body_xy[0], task.body_xy[1], body_z])
+    return body, np.array([0.0, 0.0, math.radians(task.body_yaw_deg)]), feet
 
 
 def task_goal(task: "FootTask", world: "World", feet: np.ndarray) -> np.ndarray:
@@ -271,14 +282,8 @@ class WorldPool:
             world.restore(self._starts[key])
             return world
         world.restore(self._pristine[task.obstacle])
-        feet = task_start_feet(task, world)
-        body_z = float(np.mean(feet[:, 2]) - world.robot.foot_radius) + _nominal_height(world)
-        world.place_stance(
-            np.array([task.body_xy[0], task.body_xy[1], body_z]),
-            np.array([0.0, 0.0, math.radians(task.body_yaw_deg)]),
-            feet,
-            joint_offsets=np.asarray(scenario.joint_perturbation),
-        )
+        body, rpy, feet = task_start_pose(task, world.terrain, world.robot)
+        world.place_stance(body, rpy, feet, joint_offsets=np.asarray(scenario.joint_perturbation))
         self._starts[key] = world.snapshot()
         return world
 
@@ -288,12 +293,6 @@ class WorldPool:
         self._worlds.clear()
         self._starts.clear()
         self._pristine.clear()
-
-
-def _nominal_height(world: "World") -> float:
-    from quadclimb.robot import nominal_stance
-
-    return nominal_stance(world.robot).body_height
 
 
 _PROCESS_POOL: WorldPool | None = None
@@ -320,7 +319,7 @@ def run_task_move(
     """Prepare the task's start state under the scenario and run its move."""
     pool = pool or process_world_pool()
     world = pool.start(task, scenario)
-    goal = task_goal(task, world, task_start_feet(task, world))
+    goal = task_goal(task, world, task_start_feet(task, world.terrain, world.robot))
     return move_foot(
         world,
         task.foot,

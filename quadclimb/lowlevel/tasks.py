@@ -98,7 +98,26 @@ def _task(entry: Any, index: int, file: Path) -> FootTask:
         offsets[FOOT_INDEX[leg]] = _pair(value, file, f"{key}.stance.{leg}")
     offsets.setflags(write=False)
     goal = _pair(entry["goal"], file, f"{key}.goal")
-    return FootTask(name, obstacle, FOOT_INDEX[foot], (body_x, body_y), yaw, offsets, goal)
+    task = FootTask(name, obstacle, FOOT_INDEX[foot], (body_x, body_y), yaw, offsets, goal)
+    _check_reachable(task, terrain, file, key)
+    return task
+
+
+def _check_reachable(task: FootTask, terrain_cfg, file: Path, key: str) -> None:
+    """The start stance must be one the legs can take (inverse kinematics within the joint
+    limits), or the simulator could not even place the robot."""
+    from quadclimb.kinematics import stance_ik
+    from quadclimb.lowlevel.move import task_start_pose
+    from quadclimb.robot import load_robot
+    from quadclimb.robot import rpy_matrix
+    from quadclimb.terrain import Terrain
+
+    robot = load_robot()
+    body, rpy, feet = task_start_pose(task, Terrain.from_config(terrain_cfg), robot)
+    try:
+        stance_ik(robot, (feet - body) @ rpy_matrix(*rpy))
+    except ValueError as error:
+        raise ConfigError(file, f"{key}.stance", f"a start stance the legs can reach ({error})") from None
 
 
 def load_tasks(path: str | Path) -> list[FootTask]:
