@@ -99,3 +99,17 @@ def test_bad_inputs_exit_2(tmp_path: Path):
     assert result.exit_code == 2 and "steps[0]" in result.stderr
     actions = runner.invoke(app, ["plan", "--obstacle", "flat", "--actions", "7", "--value", str(tmp_path / "v.yaml")])
     assert actions.exit_code == 2
+
+
+def test_td_baseline_learns_from_its_own_experience(pipeline, tmp_path: Path):
+    """--method td gathers random-placement episodes on the labels' terrain and runs TD(0); the
+    labelled margins are only reported, not used."""
+    _, labels, _, _ = pipeline
+    out = tmp_path / "td.yaml"
+    result = runner.invoke(
+        app, ["fit-value", "--labels", str(labels), "--method", "td", "--td-episodes", "1", "--td-epochs", "20", "--out", str(out)]
+    )
+    assert result.exit_code == 0, result.output
+    fit = load_value(out, FEATURE_NAMES)
+    assert fit.method == "td" and np.all(np.isfinite(fit.theta)) and np.any(fit.theta != 0)
+    assert "margin constraints holding" in result.stdout
