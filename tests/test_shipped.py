@@ -52,3 +52,18 @@ def test_committed_plan_replays_open_loop_to_a_climb(plan_dir):
     cfg = check_terrain(plan)
     result = replay(plan, cfg)
     assert result.success, result
+
+
+def test_shipped_artifacts_were_made_from_the_configs_shipped_beside_them():
+    """Each artifact's provenance hashes match today's files: change a config, regenerate."""
+    from quadclimb.artifacts import config_mismatches, read_artifact
+
+    params = CONFIGS / "params" / "lowlevel.yaml"
+    labels = CONFIGS / "labels" / "step2_6cm.yaml"
+    checks = {
+        (params, "lowlevel_params"): {"tasks": CONFIGS / "lowlevel" / "tasks.yaml", "initial_params": CONFIGS / "params" / "lowlevel_initial.yaml"},
+        (labels, "footstep_labels"): {"obstacle": CONFIGS / "obstacles" / "step2_6cm.yaml", "params": params},
+        (CONFIGS / "params" / "value.yaml", "value_weights"): {"labels": labels},
+    }
+    for (path, kind), configs in checks.items():
+        assert config_mismatches(read_artifact(path, kind), configs) == [], path
