@@ -36,6 +36,7 @@ from quadclimb.lowlevel.potentials import (
     cg_potential,
     constraint_potential,
     goal_potential,
+    obstacle_geometry,
     orientation_potential,
     surface_potential,
 )
@@ -81,9 +82,12 @@ class FootController:
         self.step_index = 0
         self.last_terms: ActiveTerms | None = None
 
-    def direction(self, omega: np.ndarray, fk: tuple | None = None) -> tuple[np.ndarray, float]:
+    def direction(
+        self, omega: np.ndarray, fk: tuple | None = None, nearest: np.ndarray | None = None
+    ) -> tuple[np.ndarray, float]:
         """ĝ* (18,) for the measured state Ω, and the support margin ξ (m) it was computed at.
-        `fk`: `kin.fk_and_jacobians(omega, with_cg=True)` if the caller already has it."""
+        `fk`: `kin.fk_and_jacobians(omega, with_cg=True)` and `nearest`: the terrain's nearest
+        points to the moving foot (K+1, 3), if the caller already has them."""
         p = self.params
         s = self.support
         feet, jac, cg, jcg = fk if fk is not None else self.kin.fk_and_jacobians(omega, with_cg=True)
@@ -95,12 +99,14 @@ class FootController:
         u = feet[self.foot]
         force = np.zeros(3)  # on the moving foot, U/m
         if terms.goal or terms.surface:
-            nearest = self.terrain.nearest_points_single(u)
+            if nearest is None:
+                nearest = self.terrain.nearest_points_single(u)
+            geometry = obstacle_geometry(u, nearest, self.foot_radius)  # shared by both terms
             if terms.goal:
                 force -= goal_potential(u, self.goal, p)[1]
-                force += vortex_field(u, self.goal, nearest, self.foot_radius, p)
+                force += vortex_field(u, self.goal, nearest, self.foot_radius, p, geometry)
             if terms.surface:
-                force -= surface_potential(u, self.goal, nearest, self.foot_radius, p)[1]
+                force -= surface_potential(u, self.goal, nearest, self.foot_radius, p, geometry)[1]
         g = force @ jac[self.foot]  # Jᵀ force, (18,)
 
         if terms.cg:

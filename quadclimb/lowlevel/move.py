@@ -93,12 +93,15 @@ def move_reward(outcome: MoveOutcome, weights: RewardWeights = RewardWeights()) 
     return MoveReward(float(sum(parts.values())), parts)
 
 
-def vertical_face_distance(terrain: Terrain, point: np.ndarray, foot_radius: float) -> float:
+def vertical_face_distance(
+    terrain: Terrain, point: np.ndarray, foot_radius: float, nearest: np.ndarray | None = None
+) -> float:
     """Distance from the foot's surface to the nearest vertical face of any box: a box counts
-    when its nearest point to the foot lies on a side face (strictly below its top)."""
+    when its nearest point to the foot lies on a side face (strictly below its top). `nearest`:
+    `terrain.nearest_points_single(point)` if the caller already has it."""
     if terrain.n_obstacles <= 1:
         return math.inf
-    nearest = terrain.nearest_points_single(point)[1:]
+    nearest = (terrain.nearest_points_single(point) if nearest is None else nearest)[1:]
     tops = terrain.box_top_heights
     on_side = nearest[:, 2] < tops - 1e-6
     if not np.any(on_side):
@@ -130,9 +133,11 @@ def move_foot(
     radius = world.robot.foot_radius
     support = [j for j in range(4) if j != foot]
     omega = world.omega()
-    # One kinematics pass per control step, shared by the checks and the next controller step.
+    # One kinematics pass and one nearest-point query per control step, shared by the checks
+    # and the next controller step.
     fk = kin.fk_and_jacobians(omega, with_cg=True)
     feet_start = fk[0]
+    nearest = terrain.nearest_points_single(feet_start[foot])
     controller = FootController(kin, terrain, params, foot, np.asarray(goal, dtype=float), feet_start, settings)
     control_dt = world.settings.timestep * world.settings.steps_per_control
     max_steps = int(round(limits.max_duration / control_dt))
@@ -151,7 +156,7 @@ def move_foot(
     steps = 0
     foot_error = float(np.linalg.norm(feet_start[foot] - goal))
     for steps in range(1, max_steps + 1):
-        direction, xi = controller.direction(omega, fk)
+        direction, xi = controller.direction(omega, fk, nearest)
         delta = settings.step_size * direction[6:]
         # Servo speed: scale the whole step down rather than clipping joints one by one, which
         # would bend ĝ* out of the nullspace and push the support feet against the ground.
@@ -179,7 +184,8 @@ def move_foot(
         foot_error = math.sqrt(float(to_goal @ to_goal))
         drift = feet[support] - feet_start[support]
         max_drift = max(max_drift, math.sqrt(float(np.einsum("ij,ij->i", drift, drift).max())))
-        min_face = min(min_face, vertical_face_distance(terrain, feet[foot], radius))
+        nearest = terrain.nearest_points_single(feet[foot])
+        min_face = min(min_face, vertical_face_distance(terrain, feet[foot], radius, nearest))
         contacts = world.contacts()
         if contacts.non_foot_links:
             status = "non_foot_contact"
