@@ -85,12 +85,7 @@ def load_hand_labels(path: Path) -> list[tuple[float, float]]:
 
 def action_at(mdp: FootstepMDP, state: PlanState, dx: float, dy: float, index: int = -1) -> FootAction:
     """A placement at any (dx, dy) from the nominal position (not only the 15-grid)."""
-    base = mdp.nominal_position(state, state.next_foot)
-    yaw = mdp.heading
-    c, s = math.cos(yaw), math.sin(yaw)
-    x, y = base[0] + c * dx - s * dy, base[1] + s * dx + c * dy
-    z = float(mdp.world.terrain.height(np.array([[x, y]]))[0]) + mdp.world.robot.foot_radius
-    return FootAction(index, state.next_foot, (float(dx), float(dy)), (float(x), float(y), z))
+    return mdp.placements(state, [(dx, dy)], first_index=index)[0]
 
 
 def suboptimal_actions(mdp: FootstepMDP, state: PlanState, best: FootAction) -> list[tuple[str, FootAction]]:

@@ -144,18 +144,22 @@ class FootstepMDP:
         bx, by = self.stance.feet_body[foot, :2]
         return np.array([x + c * bx - s * by, y + s * bx + c * by])
 
-    def actions(self, state: PlanState) -> list[FootAction]:
+    def placements(self, state: PlanState, offsets: list[tuple[float, float]], first_index: int = 0) -> list[FootAction]:
+        """Targets for the next foot at (dx, dy) offsets from its nominal position, along and
+        across the direction of travel; z from the terrain (one height query for all)."""
         foot = state.next_foot
         base = self.nominal_position(state, foot)
-        yaw = self.heading
-        c, s = math.cos(yaw), math.sin(yaw)
-        offsets = [(dx, dy) for dx in self.settings.stride_dx for dy in self.settings.stride_dy]
+        c, s = math.cos(self.heading), math.sin(self.heading)
         xy = np.array([[base[0] + c * dx - s * dy, base[1] + s * dx + c * dy] for dx, dy in offsets])
         z = self.world.terrain.height(xy) + self.world.robot.foot_radius
         return [
-            FootAction(k, foot, (float(dx), float(dy)), (float(xy[k, 0]), float(xy[k, 1]), float(z[k])))
+            FootAction(first_index + k, foot, (float(dx), float(dy)), (float(xy[k, 0]), float(xy[k, 1]), float(z[k])))
             for k, (dx, dy) in enumerate(offsets)
         ]
+
+    def actions(self, state: PlanState) -> list[FootAction]:
+        """The action grid: `stride_dx` x `stride_dy` placements, indexed 0..n_actions-1."""
+        return self.placements(state, [(dx, dy) for dx in self.settings.stride_dx for dy in self.settings.stride_dy])
 
     # -- transitions ----------------------------------------------------------------------
     def step(self, state: PlanState, action: FootAction) -> Transition:
