@@ -458,14 +458,30 @@ class World:
         Raises ValueError (from stance_ik) if a foot is out of reach or beyond a joint limit.
         """
         body_pos = np.asarray(body_pos, dtype=float).reshape(3)
-        R = rpy_matrix(*np.asarray(body_rpy, dtype=float).reshape(3))
-        feet_body = (np.asarray(feet_world, dtype=float).reshape(4, 3) - body_pos) @ R
+        body_rpy = np.asarray(body_rpy, dtype=float).reshape(3)
+        feet_body = (np.asarray(feet_world, dtype=float).reshape(4, 3) - body_pos) @ rpy_matrix(*body_rpy)
         q = stance_ik(self.robot, feet_body)
+        self.place_posture(np.concatenate([body_pos, body_rpy, q]), joint_offsets)
+
+    def place_posture(
+        self, omega: np.ndarray, joint_offsets: np.ndarray | None = None, targets: np.ndarray | None = None
+    ) -> None:
+        """Put the robot in posture Ω (18,) (base position m, roll/pitch/yaw rad, 12 joints rad),
+        zero velocities, servo targets = `targets` (default: those joints), both plus
+        `joint_offsets`, then settle for `settle_time`. Time = 0.
+
+        A loaded servo sits below its target, so a posture taken from a running robot needs its
+        targets too: with targets = measured joints the body sags as it settles."""
+        omega = np.asarray(omega, dtype=float).reshape(18)
+        body_pos, q = omega[:3], omega[6:]
+        targets = q if targets is None else np.asarray(targets, dtype=float).reshape(N_JOINTS)
         if joint_offsets is not None:  # PEGASUS: a scenario's perturbation of the initial joints
-            q = np.clip(q + np.asarray(joint_offsets, dtype=float).reshape(N_JOINTS), self.robot.lower, self.robot.upper)
-        quat = pybullet.getQuaternionFromEuler([float(v) for v in body_rpy])
+            offsets = np.asarray(joint_offsets, dtype=float).reshape(N_JOINTS)
+            q = np.clip(q + offsets, self.robot.lower, self.robot.upper)
+            targets = np.clip(targets + offsets, self.robot.lower, self.robot.upper)
+        quat = pybullet.getQuaternionFromEuler([float(v) for v in omega[3:6]])
         self._set_dynamic_state(body_pos, quat, np.zeros(3), np.zeros(3), q, np.zeros(N_JOINTS))
-        self.set_targets(q)
+        self.set_targets(targets)
         self._steps = 0
         self.step(self.settings.settle_steps)
         self._steps = 0

@@ -102,6 +102,13 @@ def test_move_from_a_task_file_and_bad_task_names(tmp_path: Path):
         (ONE_TASK.replace("goal:", "gaol:"), "tasks[0].gaol"),
         # a start stance no leg can take (the LF foot 9 cm further out than nominal)
         (ONE_TASK.replace("foot: lf,", "stance: {lf: [0.0, 0.09]}, foot: lf,"), "tasks[0].stance"),
+        # crawl postures: 11 joints, a knee far past its limit, a posture beside a body
+        (ONE_TASK.replace("foot: lf,", f"posture: {{body: [0, 0, 0.075], rpy_deg: [0, 0, 0], joints: {[0.2] * 11}}}, foot: lf,"),
+         "tasks[0].posture.joints"),
+        (ONE_TASK.replace("foot: lf,", f"posture: {{body: [0, 0, 0.075], rpy_deg: [0, 0, 0], joints: {[0.2] * 11 + [3.5]}}}, foot: lf,"),
+         "tasks[0].posture.joints[11]"),
+        (ONE_TASK.replace("foot: lf,", f"body: {{x: 0.0}}, posture: {{body: [0, 0, 0.075], rpy_deg: [0, 0, 0], joints: {[0.2] * 12}}}, foot: lf,"),
+         "tasks[0].body"),
     ],
 )
 def test_bad_task_files_exit_2(tmp_path: Path, text: str, key: str):

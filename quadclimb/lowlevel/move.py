@@ -226,9 +226,12 @@ def move_foot(
 
 def task_start_feet(task: "FootTask", terrain: Terrain, robot) -> np.ndarray:
     """The task's initial foot centres in the world: nominal stance plus the task's offsets,
-    placed on the terrain."""
+    placed on the terrain, or where the task's posture puts them."""
+    from quadclimb.kinematics import get_kinematics
     from quadclimb.robot import nominal_stance
 
+    if task.posture is not None:
+        return get_kinematics(robot).foot_positions(task.posture)
     stance = nominal_stance(robot)
     yaw = math.radians(task.body_yaw_deg)
     c, s = math.cos(yaw), math.sin(yaw)
@@ -288,8 +291,12 @@ class WorldPool:
             world.restore(self._starts[key])
             return world
         world.restore(self._pristine[task.obstacle])
-        body, rpy, feet = task_start_pose(task, world.terrain, world.robot)
-        world.place_stance(body, rpy, feet, joint_offsets=np.asarray(scenario.joint_perturbation))
+        offsets = np.asarray(scenario.joint_perturbation)
+        if task.posture is not None:
+            world.place_posture(task.posture, joint_offsets=offsets, targets=task.posture_targets)
+        else:
+            body, rpy, feet = task_start_pose(task, world.terrain, world.robot)
+            world.place_stance(body, rpy, feet, joint_offsets=offsets)
         self._starts[key] = world.snapshot()
         return world
 

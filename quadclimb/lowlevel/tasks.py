@@ -14,9 +14,21 @@ tasks:
     foot: lf                     # the moving foot: lf, rf, lr, rr
     goal: [0.06, 0.0]            # goal = the foot's start xy + this offset (m, world frame);
                                  # z is the terrain height there plus the foot radius
+  - name: crawl_step4cm_07       # a start taken from a real crawl (scripts/make_crawl_tasks.py)
+    obstacle: step4cm
+    posture:                     # instead of body/stance: the whole posture Ω
+      body: [0.01, 0.0, 0.08]    # m, base position
+      rpy_deg: [0.5, -3.0, 0.2]  # body roll, pitch, yaw
+      joints: [...]              # 12 rad, robot.joint_names order
+      targets: [...]             # optional, 12 rad servo targets (default: the joints)
+    foot: rr
+    goal: [0.05, 0.0]
 ```
-The robot is placed with its feet on the terrain (z from the height map), the body at its nominal
-height above the mean foot height and level, and settles before the move starts.
+With body/stance the robot is placed with its feet on the terrain (z from the height map), the
+body at its nominal height above the mean foot height and level. A posture puts the body and
+joints exactly where a crawl had them (the feet then sit where that crawl left them, on the step
+or its edge), which a nominal stance with offsets cannot express: tilted bodies, raised bodies,
+feet at different heights. Either way the robot settles before the move starts.
 """
 
 from __future__ import annotations
@@ -45,6 +57,8 @@ class FootTask:
     body_yaw_deg: float
     stance_offsets: np.ndarray  # (4, 2) m, body frame, added to the nominal stance
     goal_offset: tuple[float, float]  # m, world frame, from the moving foot's start
+    posture: np.ndarray | None = None  # (18,) Ω of the start, or None for body/stance
+    posture_targets: np.ndarray | None = None  # (12,) servo targets of that posture
 
 
 def _number(value: Any, file: Path, key: str) -> float:
@@ -70,7 +84,7 @@ def _mapping(value: Any, file: Path, key: str, allowed: set[str]) -> dict[str, A
 
 def _task(entry: Any, index: int, file: Path) -> FootTask:
     key = f"tasks[{index}]"
-    entry = _mapping(entry, file, key, {"name", "obstacle", "body", "stance", "foot", "goal"})
+    entry = _mapping(entry, file, key, {"name", "obstacle", "body", "stance", "posture", "foot", "goal"})
     for required in ("name", "obstacle", "foot", "goal"):
         if required not in entry:
             raise ConfigError(file, f"{key}.{required}", "this key to be present")
@@ -98,9 +112,53 @@ def _task(entry: Any, index: int, file: Path) -> FootTask:
         offsets[FOOT_INDEX[leg]] = _pair(value, file, f"{key}.stance.{leg}")
     offsets.setflags(write=False)
     goal = _pair(entry["goal"], file, f"{key}.goal")
-    task = FootTask(name, obstacle, FOOT_INDEX[foot], (body_x, body_y), yaw, offsets, goal)
+    posture = posture_targets = None
+    if "posture" in entry:
+        for exclusive in ("body", "stance"):
+            if exclusive in entry:
+                raise ConfigError(file, f"{key}.{exclusive}", "no body or stance beside a posture (it fixes both)")
+        posture, posture_targets = _posture(entry["posture"], file, f"{key}.posture")
+        body_x, body_y, yaw = float(posture[0]), float(posture[1]), math.degrees(posture[5])
+    task = FootTask(name, obstacle, FOOT_INDEX[foot], (body_x, body_y), yaw, offsets, goal, posture, posture_targets)
     _check_reachable(task, terrain, file, key)
     return task
+
+
+def _numbers(value: Any, count: int, file: Path, key: str, unit: str) -> list[float]:
+    if not isinstance(value, list) or len(value) != count:
+        raise ConfigError(file, key, f"a list of {count} numbers ({unit}), got {value!r}")
+    return [_number(v, file, f"{key}[{i}]") for i, v in enumerate(value)]
+
+
+def _posture(value: Any, file: Path, key: str) -> tuple[np.ndarray, np.ndarray | None]:
+    """(Ω, servo targets or None) of a `posture:` block."""
+    from quadclimb.robot import load_robot
+
+    value = _mapping(value, file, key, {"body", "rpy_deg", "joints", "targets"})
+    for required in ("body", "rpy_deg", "joints"):
+        if required not in value:
+            raise ConfigError(file, f"{key}.{required}", "this key to be present")
+    body = _numbers(value["body"], 3, file, f"{key}.body", "m")
+    rpy = _numbers(value["rpy_deg"], 3, file, f"{key}.rpy_deg", "deg")
+    robot = load_robot()
+
+    def joint_angles(name: str) -> np.ndarray:
+        angles = np.array(_numbers(value[name], 12, file, f"{key}.{name}", "rad"))
+        # A joint pressed against its limit in the simulator reads a hair beyond it: allow that
+        # much, and clip it back.
+        slack = 0.01
+        outside = np.flatnonzero((angles < robot.lower - slack) | (angles > robot.upper + slack))
+        if outside.size:
+            k = int(outside[0])
+            raise ConfigError(file, f"{key}.{name}[{k}]",
+                              f"within [{robot.lower[k]:.3f}, {robot.upper[k]:.3f}] rad, got {angles[k]:.3f}")
+        angles = np.clip(angles, robot.lower, robot.upper)
+        angles.setflags(write=False)
+        return angles
+
+    omega = np.concatenate([body, np.radians(rpy), joint_angles("joints")])
+    omega.setflags(write=False)
+    return omega, (joint_angles("targets") if "targets" in value else None)
 
 
 def _check_reachable(task: FootTask, terrain_cfg, file: Path, key: str) -> None:
@@ -112,6 +170,8 @@ def _check_reachable(task: FootTask, terrain_cfg, file: Path, key: str) -> None:
     from quadclimb.robot import rpy_matrix
     from quadclimb.terrain import Terrain
 
+    if task.posture is not None:
+        return  # joints given directly, checked against their limits
     robot = load_robot()
     body, rpy, feet = task_start_pose(task, Terrain.from_config(terrain_cfg), robot)
     try:
