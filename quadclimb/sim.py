@@ -64,6 +64,7 @@ from quadclimb.terrain import Terrain
 
 GROUND_HALF_EXTENT = 5.0  # m: half the side of the square ground box, far beyond any course
 GROUND_THICKNESS = 0.1  # m: the ground box's thickness (its top is z = 0)
+STANDING_GAP = 0.002  # m: a foot this close above the terrain is standing on it (World.standing_feet)
 _BUILD_HEIGHT = 0.5  # m: the robot is loaded this high, clear of everything, until first placed
 
 _GROUND_RGBA = (0.62, 0.64, 0.60, 1.0)
@@ -635,6 +636,16 @@ class World:
             foot_obstacles=tuple(tuple(sorted(o)) for o in obstacles),
             foot_forces=forces,
         )
+
+    def standing_feet(self, gap: float = STANDING_GAP) -> np.ndarray:
+        """(4,) bool: which feet the robot stands on — touching the terrain now, or resting
+        within `gap` m of the surface under their centre. PyBullet's contact points of one
+        step flicker for a lightly loaded foot: robots standing still on four feet reported a
+        foot out of contact after most footsteps, and a climb of the 4 cm step walked 50 cm
+        past the goal before one instant showed all four (measured)."""
+        feet = self.foot_positions()
+        ground = self.terrain.height(feet[:, :2]) + self.robot.foot_radius
+        return self.contacts().feet | (feet[:, 2] - ground < gap)
 
     # ----------------------------------------------------------------------------------------
     # Snapshots (this client) and compact states (any World)

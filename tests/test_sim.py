@@ -66,6 +66,20 @@ def test_stands_three_seconds_on_flat_ground():
         assert c.foot_forces.sum() == pytest.approx(w.robot.total_mass * 9.81, rel=0.05)
 
 
+def test_standing_feet_counts_resting_feet_and_not_raised_ones():
+    with World(terrain_config_from_dict(FLAT)) as w:
+        assert w.standing_feet().all()
+        # Lift the LF foot 2 cm in the air (the other three carry the robot): it is not standing.
+        r = w.robot.foot_radius
+        feet = np.array([[0.075, 0.128, r + 0.02], [0.075, -0.128, r], [-0.075, 0.128, r], [-0.075, -0.128, r]])
+        w.place_stance((-0.02, 0.0, 0.075), (0.0, 0.0, 0.0), feet)
+        assert w.standing_feet().tolist() == [False, True, True, True]
+        # `gap` is the height above the surface below which a foot counts as standing.
+        resting = w.foot_positions()
+        assert w.standing_feet(gap=resting[0, 2] - r - 0.001).tolist() == [False, True, True, True]
+        assert w.standing_feet(gap=resting[0, 2] - r + 0.001)[0]
+
+
 def test_reset_to_start_uses_start_pose_and_terrain():
     cfg = terrain_config_from_dict({**STEP4, "start": {"x": -0.05, "y": 0.03, "yaw_deg": 20.0}})
     with World(cfg) as w:

@@ -12,8 +12,9 @@
   (noise-free), the same `move_foot` policy search trained.
 - Reward (section IV-A): + `progress_weight` per metre of CG progress along +x, − `time_weight`
   per simulated second the move took, − `failure_penalty` when the low-level move fails.
-- Goal (DESIGN.md): all four feet and the CG beyond goal.x, standing on four feet with |roll|,
-  |pitch| below `upright_limit_deg`; a non-foot touch fails the move already.
+- Goal (DESIGN.md): all four feet and the CG beyond goal.x, standing on four feet
+  (`World.standing_feet`: touching, or within 2 mm of the surface) with |roll|, |pitch| below
+  `upright_limit_deg`; a non-foot touch fails the move already.
 """
 
 from __future__ import annotations
@@ -175,7 +176,7 @@ class FootstepMDP:
             "time": -self.settings.time_weight * outcome.duration,
             "failure": -self.settings.failure_penalty if failed else 0.0,
         }
-        success = not failed and self.is_goal(after, self.world.contacts().feet)
+        success = not failed and self.is_goal(after, self.world.standing_feet())
         record = StepRecord(outcome.status, outcome.duration, parts, outcome)
         return Transition(
             action=action,

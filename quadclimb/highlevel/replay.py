@@ -18,7 +18,7 @@ first footstep is therefore bit-identical to the planner's, and later ones drift
 measurements bit for bit: a check that the trajectory file is complete.
 
 Success is DESIGN.md's: all four feet (kinematic foot centres) and the CG beyond goal.x, all four
-feet touching the terrain after the last row, |roll| and |pitch| below 15 deg, and no link other
+feet standing on the terrain after the last row (`World.standing_feet`), |roll| and |pitch| below 15 deg, and no link other
 than a foot touching the terrain at any row. `ReplayResult.reasons` names every condition that
 failed.
 
@@ -544,11 +544,12 @@ def replay(
                 frames.append(world.render(width, height))
                 frame_rows.append(done)
         omega = world.omega()
+        standing = world.standing_feet()
     base, rpy, q = base[:done], rpy[:done], q[:done]
 
     feet = kin.foot_positions(omega)
     cg = kin.center_of_gravity(omega)
-    in_contact = np.asarray(contacts.feet, dtype=bool) if done else np.zeros(4, dtype=bool)
+    in_contact = standing if done else np.zeros(4, dtype=bool)
     reasons = climb_failures(feet, cg, omega[3:6], in_contact, touches, terrain_cfg.goal_x)
     if n == 0:
         reasons.insert(0, "the plan has no control rows")
