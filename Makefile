@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: help setup demo test bench clean artifacts train-lowlevel labels value eval-lowlevel
+.PHONY: help setup demo test bench clean artifacts train-lowlevel labels value eval-lowlevel plans
 
 help:  ## list the targets
 	@grep -E '^[a-zA-Z_-]+:.*## ' $(MAKEFILE_LIST) | sed -E 's/:.*## /\t/' | expand -t 22
@@ -35,10 +35,12 @@ train-lowlevel: $(STAMP)  ## PEGASUS policy search -> configs/params/lowlevel.ya
 		--pitch-weight 300 --scenarios 5 --iterations 25 --coords 4 --workers 2 --seed 0 \
 		--out configs/params/lowlevel.yaml
 
-eval-lowlevel: $(STAMP)  ## shipped vs initial parameters on the held-out moves, 5 noise scenarios
+eval-lowlevel: $(STAMP)  ## shipped vs initial parameters on the held-out moves and crawl starts, 5 noise scenarios
 	$(QC) eval-lowlevel --tasks configs/lowlevel/heldout.yaml --params configs/params/lowlevel.yaml --scenarios 5 --workers 2
 	$(QC) eval-lowlevel --tasks configs/lowlevel/heldout.yaml --params configs/params/lowlevel.yaml --scenarios 5 --workers 2 --pitch-weight 0
 	$(QC) eval-lowlevel --tasks configs/lowlevel/heldout.yaml --params configs/params/lowlevel_initial.yaml --scenarios 5 --workers 2 --pitch-weight 300
+	$(QC) eval-lowlevel --tasks configs/lowlevel/heldout_crawl.yaml --params configs/params/lowlevel.yaml --scenarios 5 --workers 2
+	$(QC) eval-lowlevel --tasks configs/lowlevel/heldout_crawl.yaml --params configs/params/lowlevel_initial.yaml --scenarios 5 --workers 2 --pitch-weight 300
 
 labels: $(STAMP)  ## demonstration + suboptimal footsteps on the 2.6 cm step -> configs/labels/step2_6cm.yaml
 	$(QC) label-footsteps --obstacle step2_6cm --params configs/params/lowlevel.yaml \
@@ -47,6 +49,23 @@ labels: $(STAMP)  ## demonstration + suboptimal footsteps on the 2.6 cm step -> 
 value: $(STAMP)  ## the QP of eq. 10 on those labels -> configs/params/value.yaml
 	$(QC) fit-value --labels configs/labels/step2_6cm.yaml --method qp --alpha 0.001 --beta 1 --gamma 0.9 \
 		--out configs/params/value.yaml
+
+PLANNED := step4cm irregular_6_3 angled_step4cm_20deg step6cm
+
+plans: $(STAMP)  ## plan and replay the README's obstacles with the shipped artifacts -> results/plans/ (~10 min)
+	for o in $(PLANNED); do \
+		$(QC) plan --obstacle $$o --workers 2 --out results/plans/$$o; \
+		if [ -f results/plans/$$o/plan.json ]; then $(QC) replay results/plans/$$o/plan.json > results/plans/$$o/replay.txt; fi; \
+	done; true
+	$(QC) plan --obstacle four_heights --beam-width 2 --workers 2 --out results/plans/four_heights_w2; \
+		$(QC) replay results/plans/four_heights_w2/plan.json > results/plans/four_heights_w2/replay.txt; true
+	$(QC) fit-value --labels configs/labels/step2_6cm.yaml --method qp --alpha 0.001 --beta 0 --gamma 0.9 \
+		--out results/plans/value_beta0.yaml
+	$(QC) plan --obstacle four_heights --beam-width 2 --workers 2 --value results/plans/value_beta0.yaml \
+		--out results/plans/four_heights_w2_beta0; \
+		$(QC) replay results/plans/four_heights_w2_beta0/plan.json > results/plans/four_heights_w2_beta0/replay.txt; true
+	$(PY) scripts/plan_table.py $(addprefix results/plans/,$(PLANNED) four_heights_w2 four_heights_w2_beta0) > results/plans/table.md
+	cat results/plans/table.md
 
 artifacts: train-lowlevel labels value  ## regenerate every learned artifact, in order
 

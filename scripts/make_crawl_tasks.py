@@ -7,8 +7,8 @@ footstep MDP with the plan's own controller parameters (deterministic, so the st
 planner's), and writes one task per footstep: the posture before the move, the foot the plan moved
 and the placement it chose.
 
-    python scripts/make_crawl_tasks.py results/plans/step4cm results/plans/step4cm_handset \
-        --out configs/lowlevel/crawl_train.yaml
+    python scripts/make_crawl_tasks.py results/crawl_sources/step4cm results/crawl_sources/step4cm_handset \
+        --out crawl.yaml
 
 The output is a task file (quadclimb/lowlevel/tasks.py); its tasks can be pasted into tasks.yaml
 or heldout.yaml.

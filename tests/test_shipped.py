@@ -1,4 +1,4 @@
-"""The learned artifacts under configs/ (and the committed 4 cm plan) load and still do their job
+"""The learned artifacts under configs/ (and the committed plans) load and still do their job
 on a small case. Regenerating them is `make artifacts`, not a test."""
 
 from __future__ import annotations
@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from quadclimb.artifacts import read_artifact
 from quadclimb.config import resolve_obstacle
 from quadclimb.highlevel.features import FEATURE_NAMES
 from quadclimb.highlevel.labels import load_labels
@@ -42,11 +43,14 @@ def test_shipped_labels_and_value_rank_the_demonstration_first():
     fit = load_value(CONFIGS / "params" / "value.yaml", FEATURE_NAMES)
     assert fit.method == "qp"
     margins = margins_for(fit.theta, data, fit.gamma)
-    # eq. 8 holds for most tuples (the fit records how many: 252 of 264 when it was made)
-    assert np.mean(margins > 0) > 0.9
+    # eq. 8 holds for most tuples, and for as many as the fit recorded when it was made (576 of
+    # 664: a linear V̂ cannot separate them all).
+    document_value = read_artifact(CONFIGS / "params" / "value.yaml", "value_weights")
+    assert np.count_nonzero(margins > 0) == document_value["diagnostics"]["n_satisfied"]
+    assert np.mean(margins > 0) > 0.8
 
 
-@pytest.mark.parametrize("plan_dir", ["step4cm"])
+@pytest.mark.parametrize("plan_dir", ["step4cm", "irregular_6_3", "angled_step4cm_20deg", "step6cm", "four_heights_w2"])
 def test_committed_plan_replays_open_loop_to_a_climb(plan_dir):
     plan = load_plan(PACKAGE_ROOT / "results" / "plans" / plan_dir / "plan.json")
     cfg = check_terrain(plan)

@@ -15,7 +15,7 @@ from quadclimb.lowlevel.tasks import load_tasks
 from quadclimb.policy_search import make_scenarios
 
 ROOT = Path(__file__).resolve().parents[1]
-PLAN = ROOT / "results" / "plans" / "step4cm"
+PLAN = ROOT / "results" / "crawl_sources" / "step4cm"
 
 
 def load_script():
@@ -23,6 +23,12 @@ def load_script():
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
+
+
+def test_committed_crawl_tasks_are_what_the_script_makes_from_their_sources():
+    made = load_script().crawl_tasks(ROOT / "results" / "crawl_sources" / "irregular_6_3_handset", "irregular_6_3")
+    committed = yaml.safe_load((ROOT / "configs" / "lowlevel" / "heldout_crawl.yaml").read_text())["tasks"]
+    assert made == committed
 
 
 def test_crawl_tasks_follow_the_plan_and_start_where_it_was(tmp_path: Path):

@@ -1,6 +1,6 @@
 # Held-out single-foot moves from crawl postures: the posture before each footstep of the saved
-# plan results/plans/irregular_6_3_handset (hand-set controller, pitch term 300), made by
-#   python scripts/make_crawl_tasks.py results/plans/irregular_6_3_handset --out FILE
+# plan results/crawl_sources/irregular_6_3_handset (hand-set controller, pitch term 300), made by
+#   python scripts/make_crawl_tasks.py results/crawl_sources/irregular_6_3_handset --out FILE
 # Disjoint from the training crawl starts (taken from the two 4 cm plans). Format:
 # quadclimb/lowlevel/tasks.py.
 schema_version: 1
