@@ -1,0 +1,1 @@
+"""Baseline planners the paper compares the footstep planner against (section V)."""
