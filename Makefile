@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: help setup demo test bench clean artifacts train-lowlevel labels value eval-lowlevel plans
+.PHONY: help setup demo test bench clean artifacts train-lowlevel labels value eval-lowlevel plans reproduce
 
 help:  ## list the targets
 	@grep -E '^[a-zA-Z_-]+:.*## ' $(MAKEFILE_LIST) | sed -E 's/:.*## /\t/' | expand -t 22
@@ -66,6 +66,11 @@ plans: $(STAMP)  ## plan and replay the README's obstacles with the shipped arti
 		$(QC) replay results/plans/four_heights_w2_beta0/plan.json > results/plans/four_heights_w2_beta0/replay.txt; true
 	$(PY) scripts/plan_table.py $(addprefix results/plans/,$(PLANNED) four_heights_w2 four_heights_w2_beta0) > results/plans/table.md
 	cat results/plans/table.md
+
+reproduce: $(STAMP)  ## the paper's experiments: suites paper, ablations, baselines -> results/<suite>/ (~1 h)
+	$(QC) bench-suite --suite configs/suites/paper.yaml --workers 2
+	$(QC) bench-suite --suite configs/suites/ablations.yaml --workers 2
+	$(QC) bench-suite --suite configs/suites/baselines.yaml --workers 2
 
 artifacts: train-lowlevel labels value  ## regenerate every learned artifact, in order
 

@@ -322,6 +322,33 @@ def plan(
         raise typer.Exit(1)
 
 
+@app.command("bench-suite")
+def bench_suite(
+    suite: Annotated[Path, typer.Option(help="Suite file (configs/suites/*.yaml).")],
+    workers: Annotated[int, typer.Option(help="Worker processes expanding the planners' nodes.", min=1)] = 2,
+    out: Annotated[Optional[Path], typer.Option(help="Results directory (default results/<suite name>/).")] = None,
+) -> None:
+    """Run an experiment suite (obstacles x methods); finished cells are kept and skipped on rerun."""
+    from quadclimb.experiments.report import write_report
+    from quadclimb.experiments.runner import SuiteRun
+    from quadclimb.experiments.suites import load_suite
+    from quadclimb.policy_search import make_executor
+
+    with bad_input_exits():
+        spec = load_suite(suite)
+        out_dir = out or Path("results") / spec.name
+        try:
+            with terminate_as_interrupt(), make_executor(workers) as executor:
+                run = SuiteRun(spec, out_dir, executor, say=lambda line: typer.echo(line, err=True))
+                document = run.run()
+        except KeyboardInterrupt:
+            typer.echo(f"\ninterrupted: finished cells are kept in {out_dir}; rerun to continue", err=True)
+            raise typer.Exit(EXIT_INTERRUPTED) from None
+        write_report(out_dir)
+    cells = document["cells"]
+    typer.echo(f"{sum(c['success'] for c in cells)} of {len(cells)} cells climb; wrote {out_dir / 'results.json'}, results.md and plots")
+
+
 @app.command()
 def replay(
     plan_json: Annotated[Path, typer.Argument(help="plan.json written by `quadclimb plan`.")],

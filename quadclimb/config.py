@@ -55,6 +55,30 @@ class ConfigError(Exception):
         super().__init__(f"{self.file}: {self.key}: expected {self.expected}")
 
 
+def read_yaml_file(file: Path) -> Any:
+    """The parsed content of a small YAML file (task list, suite), `yaml.safe_load` only; a
+    missing file or a syntax error is one ConfigError line."""
+    try:
+        return yaml.safe_load(Path(file).read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ConfigError(file, "<file>", "an existing file") from None
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        line = f" (line {mark.line + 1})" if mark is not None else ""
+        raise ConfigError(file, "<file>", f"valid YAML{line}") from None
+
+
+def check_mapping(value: Any, file: str | os.PathLike, key: str, allowed: set[str]) -> dict[str, Any]:
+    """`value` as a mapping whose keys are all in `allowed`, else one ConfigError line (for the
+    small YAML files other than terrains: task lists, suites)."""
+    if not isinstance(value, dict):
+        raise ConfigError(file, key, f"a mapping, got {type(value).__name__}")
+    unknown = sorted(set(value) - allowed)
+    if unknown:
+        raise ConfigError(file, f"{key}.{unknown[0]}", f"one of {sorted(allowed)} (unknown key)")
+    return value
+
+
 def _one_line(text: str) -> str:
     return " ".join(text.split())
 

@@ -96,6 +96,24 @@ def bench_training_record() -> dict[str, float]:
     return {"train_lowlevel_shipped_wall_s": float(prov.get("wall_s_total", float("nan"))), "train_lowlevel_shipped_workers": float(prov.get("workers", 0))}
 
 
+def bench_suite_record() -> dict[str, float]:
+    """The wall time of the committed `paper` suite run (`make reproduce`), as its results.json
+    recorded it: the sum over its cells, each timed when computed (not re-run here: ~half an hour)."""
+    import json
+
+    from quadclimb.robot import PACKAGE_ROOT
+
+    results = PACKAGE_ROOT / "results" / "paper" / "results.json"
+    if not results.exists():
+        return {}
+    document = json.loads(results.read_text())
+    cells = document["cells"]
+    return {"paper_suite_wall_s": float(document.get("wall_s", float("nan"))),
+            "paper_suite_workers": float(document.get("workers") or 0),
+            "paper_suite_cells": float(len(cells)),
+            "paper_suite_success_fraction": sum(c["success"] for c in cells) / len(cells)}
+
+
 def bench_plan() -> dict[str, float]:
     """Wall time of planning the 4 cm step with the shipped parameters and value weights, on 1
     and 2 worker processes (one run each: a plan takes tens of seconds), and whether it climbed."""
@@ -123,6 +141,7 @@ BENCHES: dict[str, Bench] = {
     "kinematics": bench_kinematics,
     "lowlevel": bench_lowlevel,
     "training": bench_training_record,
+    "suite": bench_suite_record,
     "plan": bench_plan,
 }
 
@@ -137,6 +156,8 @@ TARGETS: dict[str, tuple[str, float]] = {
     "train_lowlevel_shipped_wall_s": ("<", 3600.0),
     # Planner issue: plan step4cm.yaml in under 60 s on 2 workers.
     "plan_step4cm_2_workers_s": ("<", 60.0),
+    # Experiments issue: at least 90% of the paper suite's cells climb.
+    "paper_suite_success_fraction": (">", 0.899),
 }
 
 

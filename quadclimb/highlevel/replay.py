@@ -444,6 +444,7 @@ class ReplayResult:
     rpy: np.ndarray  # (N, 3) rad
     q: np.ndarray  # (N, 12) rad
     commands: np.ndarray  # (N, 12) rad servo targets sent (q_target plus any noise, clipped)
+    torque_fraction: np.ndarray  # (N, 12) |servo torque| in the last sim step of each row / the cap
     non_foot_touches: dict[str, float]  # link -> s of its first touch of the terrain
     control_dt: float  # s per row
     noise_seed: int | None = None
@@ -512,6 +513,7 @@ def replay(
     base = np.empty((n, 3))
     rpy = np.empty((n, 3))
     q = np.empty((n, N_JOINTS))
+    torque = np.empty((n, N_JOINTS))
     touches: dict[str, float] = {}
     frames: list[np.ndarray] = []
     frame_rows: list[int] = []
@@ -536,6 +538,7 @@ def replay(
                 reasons_extra.append(f"the simulation went non-finite at row {k} (t = {(k + 1) * dt:.2f} s)")
                 break
             base[k], rpy[k], q[k] = omega[:3], omega[3:6], omega[6:]
+            torque[k] = np.abs(world.applied_torques())
             contacts = world.contacts()
             for link in contacts.non_foot_links:
                 touches.setdefault(link, (k + 1) * dt)
@@ -545,7 +548,7 @@ def replay(
                 frame_rows.append(done)
         omega = world.omega()
         standing = world.standing_feet()
-    base, rpy, q = base[:done], rpy[:done], q[:done]
+    base, rpy, q, torque = base[:done], rpy[:done], q[:done], torque[:done]
 
     feet = kin.foot_positions(omega)
     cg = kin.center_of_gravity(omega)
@@ -574,6 +577,7 @@ def replay(
         rpy=rpy,
         q=q,
         commands=commands[:done],
+        torque_fraction=torque / settings.servo_force,
         non_foot_touches=touches,
         control_dt=settings.control_dt,
         noise_seed=noise_seed,

@@ -39,9 +39,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
-from quadclimb.config import ConfigError, load_terrain, resolve_obstacle
+from quadclimb.config import ConfigError, check_mapping, load_terrain, read_yaml_file, resolve_obstacle
 from quadclimb.robot import FOOT_INDEX, LEG_NAMES
 
 TASKS_KIND = "lowlevel_tasks"
@@ -73,18 +72,9 @@ def _pair(value: Any, file: Path, key: str) -> tuple[float, float]:
     return (_number(value[0], file, f"{key}[0]"), _number(value[1], file, f"{key}[1]"))
 
 
-def _mapping(value: Any, file: Path, key: str, allowed: set[str]) -> dict[str, Any]:
-    if not isinstance(value, dict):
-        raise ConfigError(file, key, f"a mapping, got {type(value).__name__}")
-    unknown = sorted(set(value) - allowed)
-    if unknown:
-        raise ConfigError(file, f"{key}.{unknown[0]}", f"one of {sorted(allowed)} (unknown key)")
-    return value
-
-
 def _task(entry: Any, index: int, file: Path) -> FootTask:
     key = f"tasks[{index}]"
-    entry = _mapping(entry, file, key, {"name", "obstacle", "body", "stance", "posture", "foot", "goal"})
+    entry = check_mapping(entry, file, key, {"name", "obstacle", "body", "stance", "posture", "foot", "goal"})
     for required in ("name", "obstacle", "foot", "goal"):
         if required not in entry:
             raise ConfigError(file, f"{key}.{required}", "this key to be present")
@@ -102,11 +92,11 @@ def _task(entry: Any, index: int, file: Path) -> FootTask:
     foot = entry["foot"]
     if foot not in FOOT_INDEX:
         raise ConfigError(file, f"{key}.foot", f"one of {list(LEG_NAMES)}, got {foot!r}")
-    body = _mapping(entry.get("body", {}), file, f"{key}.body", {"x", "y", "yaw_deg"})
+    body = check_mapping(entry.get("body", {}), file, f"{key}.body", {"x", "y", "yaw_deg"})
     body_x = _number(body.get("x", terrain.start_x), file, f"{key}.body.x")
     body_y = _number(body.get("y", terrain.start_y), file, f"{key}.body.y")
     yaw = _number(body.get("yaw_deg", terrain.start_yaw_deg), file, f"{key}.body.yaw_deg")
-    stance = _mapping(entry.get("stance", {}), file, f"{key}.stance", set(LEG_NAMES))
+    stance = check_mapping(entry.get("stance", {}), file, f"{key}.stance", set(LEG_NAMES))
     offsets = np.zeros((4, 2))
     for leg, value in stance.items():
         offsets[FOOT_INDEX[leg]] = _pair(value, file, f"{key}.stance.{leg}")
@@ -134,7 +124,7 @@ def _posture(value: Any, file: Path, key: str) -> tuple[np.ndarray, np.ndarray |
     """(Ω, servo targets or None) of a `posture:` block."""
     from quadclimb.robot import load_robot
 
-    value = _mapping(value, file, key, {"body", "rpy_deg", "joints", "targets"})
+    value = check_mapping(value, file, key, {"body", "rpy_deg", "joints", "targets"})
     for required in ("body", "rpy_deg", "joints"):
         if required not in value:
             raise ConfigError(file, f"{key}.{required}", "this key to be present")
@@ -183,15 +173,7 @@ def _check_reachable(task: FootTask, terrain_cfg, file: Path, key: str) -> None:
 def load_tasks(path: str | Path) -> list[FootTask]:
     """Read and validate a task file; every error is one `ConfigError` line."""
     file = Path(path)
-    try:
-        document = yaml.safe_load(file.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ConfigError(file, "<file>", "an existing file") from None
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        line = f" (line {mark.line + 1})" if mark is not None else ""
-        raise ConfigError(file, "<file>", f"valid YAML{line}") from None
-    document = _mapping(document, file, "<top level>", {"schema_version", "kind", "tasks", "description"})
+    document = check_mapping(read_yaml_file(file), file, "<top level>", {"schema_version", "kind", "tasks", "description"})
     if document.get("kind") != TASKS_KIND:
         raise ConfigError(file, "kind", f"{TASKS_KIND!r}")
     if document.get("schema_version") != SCHEMA_VERSION:

@@ -1,0 +1,1 @@
+"""Experiment suites: the paper's evaluation and its baselines, rerun with one command."""

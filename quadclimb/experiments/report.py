@@ -1,0 +1,156 @@
+"""A suite's `results.md` and plots, made from `results.json` alone (so they can be remade)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from quadclimb.artifacts import atomic_write_text
+from quadclimb.robot import PACKAGE_ROOT
+
+LEARNING_CURVE = PACKAGE_ROOT / "configs" / "params" / "lowlevel.curve.csv"
+
+
+def _fmt(value: Any, unit: str = "", digits: int = 1) -> str:
+    if value is None:
+        return "-"
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, float):
+        return f"{value:.{digits}f}{unit}"
+    return f"{value}{unit}"
+
+
+def results_markdown(document: dict[str, Any]) -> str:
+    cells = document["cells"]
+    lines = [f"# Suite `{document['suite']}`", "",
+             f"{sum(c['success'] for c in cells)} of {len(cells)} cells climb. Made by `quadclimb bench-suite --suite "
+             f"{document['suite_file']}`; every number below is in `results.json`.", "",
+             "| obstacle | method | climbs | footsteps | simulated climb | planning wall | rollouts | min CG margin | "
+             "max torque / cap | max tilt | open-loop replays under noise | failure kind |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for c in cells:
+        noisy = f"{c['noisy_replay_successes']}/{c['noisy_replays']}" if c["success"] else "-"
+        lines.append(
+            f"| `{c['obstacle']}` | {c['method']} | {_fmt(c['success'])} | {c['footsteps'] if c['success'] else '-'} | "
+            f"{_fmt(c['sim_time_s'], ' s') if c['success'] else '-'} | {_fmt(c['planning_wall_s'], ' s', 0)} | {c['rollouts']:,} | "
+            f"{_fmt(1000 * c['min_cg_margin_m'] if c['min_cg_margin_m'] is not None else None, ' mm')} | "
+            f"{_fmt(c['max_torque_fraction'], '', 2)} | {_fmt(c['max_body_tilt_deg'], ' deg')} | {noisy} | "
+            f"{c['failure_kind'] or ''} |")
+    rrt = [c for c in cells if c["planner"] == "rrt"]
+    if rrt:
+        lines += ["", "RRT cells: " + "; ".join(
+            f"`{c['obstacle']}`: budget {c['budget_s']:.0f} s, {c['rrt_expansions']} extensions, tree of {c['rrt_tree_size']}, "
+            f"furthest CG x {c['best_cg_x']:.3f} m, " + (f"goal after {c['time_to_goal_s']:.0f} s" if c["time_to_goal_s"] else "goal not reached")
+            for c in rrt)]
+    mh = document.get("max_height")
+    if mh:
+        probes = ", ".join(f"{p['height_cm']:g} cm {'yes' if p['success'] else 'no'}" for p in mh["probes"])
+        lines += ["", f"Max-height sweep ({mh['method']}, bisection to {mh['tolerance_cm']:g} cm): tallest step climbed "
+                      f"**{_fmt(mh['max_height_cm'], ' cm', 2)}**; robot body height standing {mh['standing_body_height_cm']:g} cm. "
+                      f"Probes: {probes}. {mh.get('note', '')}"]
+    lines += ["", "Column notes: min CG margin is the smallest support-triangle margin of the three support feet over "
+              "every control step of every footstep (negative while the moving foot is still down); max torque is "
+              "over the noise-free open-loop replay; the failure kind says how the search stopped and what its "
+              "deepest failed moves failed of.", ""]
+    return "\n".join(lines)
+
+
+def write_report(out: Path) -> list[Path]:
+    """results.md and the plots beside results.json; returns the files written."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out = Path(out)
+    document = json.loads((out / "results.json").read_text())
+    cells = document["cells"]
+    written = [atomic_write_text(out / "results.md", results_markdown(document))]
+    methods = list(dict.fromkeys(c["method"] for c in cells))
+
+    def save(fig, name: str) -> None:
+        path = out / name
+        tmp = path.with_suffix(".tmp.png")
+        fig.savefig(tmp, dpi=110, bbox_inches="tight")
+        plt.close(fig)
+        tmp.replace(path)
+        written.append(path)
+
+    for family, key, label in (("step", "height_cm", "step height (cm)"), ("angled_step", "angle_deg", "step angle (deg)")):
+        rows = [c for c in cells if c["family"] == family]
+        if not rows:
+            continue
+        fig, ax = plt.subplots(figsize=(5, 3))
+        for m in methods:
+            pts = sorted((c[key], float(c["success"])) for c in rows if c["method"] == m)
+            if pts:
+                ax.plot(*zip(*pts), "o-", label=m)
+        ax.set_xlabel(label)
+        ax.set_ylabel("climbs (1 = yes)")
+        ax.set_ylim(-0.1, 1.1)
+        ax.legend(fontsize=8)
+        ax.set_title(f"{document['suite']}: success vs {label.split(' (')[0]}")
+        save(fig, f"success_vs_{key.split('_')[0]}.png")
+
+    fig, ax = plt.subplots(figsize=(max(5, 0.45 * len(cells)), 3.2))
+    names = [f"{c['obstacle']}\n{c['method']}" for c in cells]
+    ax.bar(range(len(cells)), [c["planning_wall_s"] for c in cells], color=["tab:green" if c["success"] else "tab:red" for c in cells])
+    ax.set_xticks(range(len(cells)), names, rotation=90, fontsize=6)
+    ax.set_ylabel("planning wall (s)")
+    ax.set_title("planning time per cell (green: climbs, red: no climb)")
+    save(fig, "planning_time.png")
+
+    if LEARNING_CURVE.is_file():
+        data = np.genfromtxt(LEARNING_CURVE, delimiter=",", names=True)
+        fig, ax = plt.subplots(figsize=(5, 3))
+        ax.plot(data["iteration"], data["objective"], "o-")
+        ax.set_xlabel("hill-climbing iteration")
+        ax.set_ylabel("PEGASUS objective")
+        ax.set_title("policy search behind the shipped controller")
+        save(fig, "learning_curve.png")
+
+    for c in cells:
+        written.append(plot_top_view(out, c, plt))
+    return written
+
+
+def plot_top_view(out: Path, cell: dict[str, Any], plt) -> Path:
+    """The footstep plan seen from above over the terrain's height map."""
+    from quadclimb.config import load_terrain
+    from quadclimb.highlevel.replay import default_terrain_path, load_plan
+    from quadclimb.terrain import Terrain
+
+    plan_json = out / cell["plan"]
+    plan = json.loads(plan_json.read_text())
+    cfg = load_terrain(default_terrain_path(load_plan(plan_json)))
+    terrain = Terrain.from_config(cfg)
+    xs, ys = np.linspace(-0.2, 0.5, 141), np.linspace(-0.3, 0.3, 121)
+    gx, gy = np.meshgrid(xs, ys)
+    heights = terrain.height(np.column_stack([gx.ravel(), gy.ravel()])).reshape(gx.shape)
+    fig, ax = plt.subplots(figsize=(5, 4))
+    image = ax.imshow(100 * heights, origin="lower", extent=(xs[0], xs[-1], ys[0], ys[-1]), cmap="Greys", vmin=0, vmax=max(1.0, 100 * float(heights.max())))
+    fig.colorbar(image, ax=ax, label="terrain height (cm)")
+    colors = {"lf": "tab:blue", "rf": "tab:orange", "lr": "tab:green", "rr": "tab:red"}
+    for k, step in enumerate(plan["footsteps"]):
+        x, y, _ = step["target"]
+        ok = step["status"] == "reached"
+        ax.plot(x, y, "o" if ok else "x", color=colors[step["foot"]], ms=5)
+        ax.annotate(str(k), (x, y), fontsize=5, xytext=(2, 2), textcoords="offset points")
+    for foot, color in colors.items():
+        ax.plot([], [], "o", color=color, label=foot)
+    ax.axvline(cfg.goal_x, color="gold", lw=1, label="goal x")
+    ax.legend(fontsize=6, loc="upper left")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_title(f"{cell['obstacle']} x {cell['method']}: {'climbs' if cell['success'] else 'no climb'}", fontsize=9)
+    path = plan_json.parent / "top_view.png"
+    tmp = path.with_suffix(".tmp.png")
+    fig.savefig(tmp, dpi=100, bbox_inches="tight")
+    plt.close(fig)
+    tmp.replace(path)
+    return path
+

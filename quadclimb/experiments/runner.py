@@ -1,0 +1,283 @@
+"""Run a suite: every (obstacle, method) cell, resumable, into `results/<suite>/`.
+
+Layout of the output directory:
+- `terrains/<obstacle>.yaml`: every generated terrain, as run;
+- `values/<label>.yaml`: value weights refitted for a method's `value:` entry;
+- `cells/<obstacle>__<method>/`: the plan (plan.json, trajectory.npz, summary.md, climb.gif) and
+  `cell.json`, the cell's metrics, written last and atomically: a cell with `cell.json` is
+  finished and a rerun skips it; a killed cell has none and is recomputed;
+- `results.json` (`{"suite", "cells": [...], "max_height": ...}`), rewritten after every cell.
+
+Cells run one after another; each plan expands its nodes in the suite's worker processes.
+"""
+
+from __future__ import annotations
+
+import collections
+import json
+import time
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+from quadclimb.artifacts import atomic_write_text, provenance, sha256_file
+from quadclimb.config import dump_terrain, load_terrain
+from quadclimb.experiments.suites import MethodSpec, ObstacleSpec, Suite, step_terrain
+from quadclimb.highlevel.features import FEATURE_NAMES
+from quadclimb.highlevel.mdp import PlannerSettings
+from quadclimb.highlevel.value import load_value
+from quadclimb.lowlevel.params import load_params
+from quadclimb.robot import PACKAGE_ROOT
+
+CONFIGS = PACKAGE_ROOT / "configs"
+SHIPPED_PARAMS = CONFIGS / "params" / "lowlevel.yaml"
+SHIPPED_VALUE = CONFIGS / "params" / "value.yaml"
+SHIPPED_LABELS = CONFIGS / "labels" / "step2_6cm.yaml"
+CELL_FILE = "cell.json"
+
+
+def cell_dir(out: Path, obstacle: str, method: str) -> Path:
+    return out / "cells" / f"{obstacle}__{method}"
+
+
+class SuiteRun:
+    """One run of a suite into `out` with `executor` (from `policy_search.make_executor`)."""
+
+    def __init__(self, suite: Suite, out: Path, executor, say: Callable[[str], None] = lambda s: None):
+        self.suite = suite
+        self.out = Path(out)
+        self.executor = executor
+        self.say = say
+        self.params = load_params(SHIPPED_PARAMS)
+        self.recomputed: list[tuple[str, str]] = []  # cells this run computed (not loaded)
+
+    # -- inputs ---------------------------------------------------------------------------
+    def terrain_path(self, spec: ObstacleSpec) -> Path:
+        if spec.path is not None:
+            return spec.path
+        path = self.out / "terrains" / f"{spec.name}.yaml"
+        if not path.is_file():
+            dump_terrain(spec.terrain, path)
+        return path
+
+    def value_path(self, method: MethodSpec) -> Path:
+        if method.value is None:
+            return SHIPPED_VALUE
+        path = self.out / "values" / f"{method.value.label()}.yaml"
+        if not path.is_file():
+            from quadclimb.highlevel.commands import run_fit_value
+
+            shipped = load_value(SHIPPED_VALUE, FEATURE_NAMES)
+            path.parent.mkdir(parents=True, exist_ok=True)
+            command = (f"quadclimb fit-value --labels {SHIPPED_LABELS.relative_to(PACKAGE_ROOT)} --method {method.value.method} "
+                       f"--alpha {shipped.alpha:g} --beta {method.value.beta:g} --gamma {shipped.gamma:g} --out {path}")
+            self.say(f"fitting value weights {method.value.label()}")
+            run_fit_value(SHIPPED_LABELS, method.value.method, shipped.alpha, method.value.beta, shipped.gamma, path, command)
+        return path
+
+    # -- cells ----------------------------------------------------------------------------
+    def load_cell(self, obstacle: str, method: str) -> dict[str, Any] | None:
+        path = cell_dir(self.out, obstacle, method) / CELL_FILE
+        if not path.is_file():
+            return None
+        cell = json.loads(path.read_text())
+        spec = self.suite.obstacle(obstacle)
+        # A cell made from another terrain file or method definition is stale.
+        if cell.get("terrain_sha256") != sha256_file(self.terrain_path(spec)) or cell.get("method_spec") != _method_dict(self.suite.method(method)):
+            return None
+        return cell
+
+    def run_cell(self, obstacle: str, method_name: str, done: dict[tuple[str, str], dict]) -> dict[str, Any]:
+        from quadclimb.highlevel.plan_io import render_plan_gif, write_plan
+        from quadclimb.highlevel.planner import plan_footsteps
+        from quadclimb.sim import SimSettings
+
+        spec = self.suite.obstacle(obstacle)
+        method = self.suite.method(method_name)
+        terrain_path = self.terrain_path(spec)
+        terrain = load_terrain(terrain_path)
+        value_path = self.value_path(method)
+        directory = cell_dir(self.out, obstacle, method_name)
+        settings = PlannerSettings()
+        extra: dict[str, Any] = {}
+        start = time.perf_counter()
+        if method.planner == "rrt":
+            from quadclimb.baselines.rrt import RRTSettings, rrt_plan
+
+            budget = method.budget_s
+            if budget is None:
+                reference = done[(obstacle, method.budget_of)]
+                budget = method.budget_factor * reference["planning_wall_s"]
+            rrt = rrt_plan(terrain, self.params, self.executor, RRTSettings(budget_s=budget, max_expansions=10**9), settings)
+            result = rrt.plan
+            extra = {"budget_s": budget, "time_to_goal_s": rrt.time_to_goal_s, "rrt_tree_size": rrt.tree_size,
+                     "rrt_expansions": rrt.expansions, "best_cg_x": rrt.best_cg_x, "stop_reason": rrt.stop_reason}
+            moves = rrt.moves_simulated
+        else:
+            fit = load_value(value_path, FEATURE_NAMES)
+            result = plan_footsteps(terrain, self.params, fit.value, self.executor, width=method.width, settings=settings,
+                                    greedy=method.planner == "greedy")
+            moves = result.moves_simulated
+            extra = {"stop_reason": result.search.stop_reason}
+        wall = time.perf_counter() - start
+        command = f"quadclimb bench-suite --suite {self.suite.path} (cell {obstacle} x {method_name})"
+        prov = provenance(command=command, seed=None, configs={"obstacle": terrain_path, "params": SHIPPED_PARAMS, "value": value_path})
+        plan_json = write_plan(result, directory, terrain, self.params, prov, SimSettings())
+        cell = {
+            "obstacle": obstacle,
+            "family": spec.family,
+            **spec.parameters,
+            "method": method_name,
+            "planner": method.planner,
+            "width": method.width,
+            "value": method.value.label() if method.value else "shipped",
+            "success": bool(result.success),
+            "planning_wall_s": round(wall, 2),
+            "rollouts": int(moves),
+            **extra,
+            **self.plan_metrics(plan_json, result),
+            "terrain_sha256": sha256_file(terrain_path),
+            "method_spec": _method_dict(method),
+            "plan": str(plan_json.relative_to(self.out)),
+        }
+        if self.suite.gifs and cell["success"]:
+            render_plan_gif(directory, plan_json)
+            cell["gif"] = str((directory / "climb.gif").relative_to(self.out))
+        cell["cell_wall_s"] = round(time.perf_counter() - start, 2)  # planning, replays and GIF
+        atomic_write_text(directory / CELL_FILE, json.dumps(cell, indent=1) + "\n")
+        self.recomputed.append((obstacle, method_name))
+        return cell
+
+    def plan_metrics(self, plan_json: Path, result) -> dict[str, Any]:
+        """What the issue asks of every cell, from the plan and its open-loop replays."""
+        from quadclimb.highlevel.replay import check_terrain, load_plan, replay
+
+        plan = json.loads(plan_json.read_text())
+        steps = plan["footsteps"]
+        margins = [s["min_support_margin_m"] for s in steps if s["min_support_margin_m"] is not None]
+        metrics: dict[str, Any] = {
+            "footsteps": len(steps),
+            "sim_time_s": round(plan["totals"]["sim_time_s"], 3),
+            "min_cg_margin_m": round(min(margins), 4) if margins else None,
+            "failure_kind": None if result.success else failure_kind(result),
+        }
+        loaded = load_plan(plan_json)
+        cfg = check_terrain(loaded)
+        nominal = replay(loaded, cfg)
+        metrics["max_torque_fraction"] = round(float(nominal.torque_fraction.max(initial=0.0)), 3)
+        tilt = np.degrees(np.abs(nominal.rpy[:, :2])).max(initial=0.0) if len(nominal.rpy) else 0.0
+        metrics["max_body_tilt_deg"] = round(float(tilt), 2)
+        metrics["replay_success"] = bool(nominal.success) if result.success else False
+        n = self.suite.replay_noise_seeds
+        if result.success and n:
+            ok = sum(replay(loaded, cfg, noise_seed=seed).success for seed in range(1, n + 1))
+        else:
+            ok = 0
+        metrics["noisy_replays"] = n
+        metrics["noisy_replay_successes"] = int(ok)
+        return metrics
+
+    # -- the whole suite ------------------------------------------------------------------
+    def run(self) -> dict[str, Any]:
+        self.out.mkdir(parents=True, exist_ok=True)
+        done: dict[tuple[str, str], dict] = {}
+        cells = list(self.suite.cells)
+        for k, (obstacle, method) in enumerate(cells, 1):
+            cell = self.load_cell(obstacle, method)
+            if cell is not None:
+                self.say(f"[{k}/{len(cells)}] {obstacle} x {method}: kept ({'climbs' if cell['success'] else 'no climb'})")
+            else:
+                self.say(f"[{k}/{len(cells)}] {obstacle} x {method}: planning ...")
+                cell = self.run_cell(obstacle, method, done)
+                self.say(f"[{k}/{len(cells)}] {obstacle} x {method}: {describe(cell)}")
+            done[(obstacle, method)] = cell
+            self.write_results(done)
+        max_height = self.max_height(done) if self.suite.max_height else None
+        return self.write_results(done, max_height)
+
+    def max_height(self, done: dict[tuple[str, str], dict]) -> dict[str, Any]:
+        """Bisection on the step height: the tallest step the shipped controller climbs with
+        the given method, to within the tolerance. Each probe is a cell (kept on resume)."""
+        from quadclimb.experiments.suites import ObstacleSpec
+        from quadclimb.robot import load_robot, nominal_stance
+
+        mh = self.suite.max_height
+        probes = []
+
+        def climbs(height_cm: float) -> bool:
+            terrain = step_terrain(height_cm)
+            spec = ObstacleSpec(terrain["name"], "step", {"height_cm": height_cm}, terrain)
+            if spec.name not in {o.name for o in self.suite.obstacles}:
+                self.suite = _with_obstacle(self.suite, spec)
+            cell = done.get((spec.name, mh.method)) or self.load_cell(spec.name, mh.method)
+            if cell is None:
+                self.say(f"max height: probing {height_cm:g} cm ...")
+                cell = self.run_cell(spec.name, mh.method, done)
+            done[(spec.name, mh.method)] = cell
+            probes.append({"height_cm": height_cm, "success": cell["success"]})
+            return bool(cell["success"])
+
+        low, high = mh.low_cm, mh.high_cm
+        if not climbs(low):
+            result = {"max_height_cm": None, "note": f"the {low:g} cm step is not climbed"}
+        elif climbs(high):
+            result = {"max_height_cm": high, "note": f"the {high:g} cm upper end is climbed too"}
+        else:
+            while high - low > mh.tolerance_cm + 1e-9:
+                mid = round((low + high) / 2, 3)
+                low, high = (mid, high) if climbs(mid) else (low, mid)
+            result = {"max_height_cm": low, "first_failing_cm": high}
+        stance = nominal_stance(load_robot())
+        result.update({"method": mh.method, "tolerance_cm": mh.tolerance_cm, "probes": probes,
+                       "standing_body_height_cm": round(100 * stance.body_height, 2)})
+        return result
+
+    def write_results(self, done: dict[tuple[str, str], dict], max_height: dict | None = None) -> dict[str, Any]:
+        order = {c: i for i, c in enumerate(self.suite.cells)}
+        cells = sorted(done.values(), key=lambda c: order.get((c["obstacle"], c["method"]), len(order)))
+        document = {"suite": self.suite.name, "suite_file": str(self.suite.path), "cells": cells,
+                    # Wall time of the whole suite on this run's workers: the sum over its cells,
+                    # each measured when it was computed (a resumed run adds up the same way).
+                    "wall_s": round(sum(c.get("cell_wall_s", 0.0) for c in cells), 1),
+                    "workers": getattr(self.executor, "workers", 1)}
+        if max_height is not None:
+            document["max_height"] = max_height
+        atomic_write_text(self.out / "results.json", json.dumps(document, indent=1) + "\n")
+        return document
+
+
+def failure_kind(result) -> str:
+    """Why a search found no climb: how it stopped, and the commonest failure kind among the
+    moves of the deepest depth where moves failed."""
+    search = getattr(result, "search", None)
+    if search is None:
+        return "no plan"
+    failures = search.failures
+    if not failures:
+        return search.stop_reason
+    deepest = max(n.depth for n in failures)
+    kinds = collections.Counter(n.transitions[-1].info["record"].status for n in failures if n.depth == deepest)
+    kind, count = kinds.most_common(1)[0]
+    return f"{search.stop_reason}; at depth {deepest} {count} of {sum(kinds.values())} failed moves: {kind}"
+
+
+def describe(cell: dict[str, Any]) -> str:
+    if cell["success"]:
+        return (f"climbs: {cell['footsteps']} footsteps, {cell['sim_time_s']:.1f} s simulated, planned in "
+                f"{cell['planning_wall_s']:.0f} s; open-loop replays {cell['noisy_replay_successes']}/{cell['noisy_replays']} under noise")
+    return f"no climb ({cell['failure_kind']}), {cell['planning_wall_s']:.0f} s"
+
+
+def _method_dict(method: MethodSpec) -> dict[str, Any]:
+    return json.loads(json.dumps(asdict(method)))
+
+
+def _with_obstacle(suite: Suite, spec: ObstacleSpec) -> Suite:
+    from dataclasses import replace
+
+    return replace(suite, obstacles=suite.obstacles + (spec,))
+
+
+__all__ = ["SuiteRun", "cell_dir", "describe", "failure_kind"]

@@ -1,0 +1,314 @@
+"""Experiment suites: which obstacles, which methods (paper section V and IV-C's comparisons).
+
+A suite file (`configs/suites/*.yaml`):
+
+```yaml
+schema_version: 1
+kind: bench_suite
+name: paper                       # results go to results/<name>/ by default
+obstacles:                        # each entry: a family with parameter lists, or one terrain
+  - {family: step, height_cm: [0, 2, 4, 6]}
+  - {family: angled_step, height_cm: 4, angle_deg: [-20, 20]}
+  - {family: irregular_step, split_cm: [[6, 3], [3, 6]]}     # [right half, left half]
+  - {obstacle: four_heights, methods: [beam2]}               # shipped name or path; `methods`
+                                                             # limits which methods run on it
+methods:
+  - {name: beam10, planner: beam, width: 10}                 # shipped value weights
+  - {name: beam2_beta0, planner: beam, width: 2, value: {method: qp, beta: 0}}
+  - {name: greedy, planner: greedy}
+  - {name: rrt, planner: rrt, budget: {factor: 10, of: beam10}}   # wall budget = 10 x that cell's
+replay_noise_seeds: 10            # open-loop replays under noise per successful plan
+gifs: false                       # render climb.gif for each success
+max_height: {low_cm: 6, high_cm: 12, tolerance_cm: 0.5, method: beam10}   # optional bisection
+```
+
+`value:` refits eq. 10 on the shipped labels (`configs/labels/step2_6cm.yaml`) with the shipped
+value's alpha and gamma and the given method (`qp` with any beta, `bellman`, `td`); the weights
+are saved with the results. Every error is one `ConfigError` line.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from quadclimb.config import ConfigError, check_mapping, read_yaml_file, resolve_obstacle
+
+SUITE_KIND = "bench_suite"
+SCHEMA_VERSION = 1
+PLANNERS = ("beam", "greedy", "rrt")
+VALUE_METHODS = ("qp", "bellman", "td")
+FAMILIES = ("step", "angled_step", "irregular_step")
+
+# Family geometry. The face of every step crosses y = 0 at x = FACE_X, as in the shipped terrains.
+FACE_X = 0.10  # m
+STEP_DEPTH = 0.30  # m, as the shipped steps
+ANGLED_DEPTH = 0.40  # m: deeper, so the whole robot fits on top beyond the (further) goal
+STEP_WIDTH = 0.80  # m
+HALF_SPAN_Y = 0.132  # m: |y| of the feet at the nominal stance (+ a little)
+GOAL_HALF_WIDTH = 0.219  # m: the goal line is past the face for every |y| up to this
+
+
+@dataclass(frozen=True)
+class ObstacleSpec:
+    """One obstacle of a suite: a generated terrain (`terrain` dict, DESIGN.md format) or a file."""
+
+    name: str
+    family: str  # "step", "angled_step", "irregular_step" or "file"
+    parameters: dict[str, float]  # e.g. {"height_cm": 4.0}; empty for a file
+    terrain: dict[str, Any] | None = None  # generated terrains
+    path: Path | None = None  # terrain files
+    methods: tuple[str, ...] | None = None  # None: every method of the suite
+
+
+@dataclass(frozen=True)
+class ValueSpec:
+    method: str  # qp, bellman, td
+    beta: float = 1.0
+
+    def label(self) -> str:
+        return f"{self.method}_beta{self.beta:g}" if self.method == "qp" else self.method
+
+
+@dataclass(frozen=True)
+class MethodSpec:
+    name: str
+    planner: str  # beam, greedy, rrt
+    width: int = 10
+    value: ValueSpec | None = None  # None: the shipped value weights
+    budget_factor: float = 10.0  # rrt: wall budget = factor x the reference cell's planning time
+    budget_of: str | None = None  # rrt: the method whose cell on the same obstacle is the reference
+    budget_s: float | None = None  # rrt: or a fixed budget
+
+
+@dataclass(frozen=True)
+class MaxHeightSpec:
+    low_cm: float
+    high_cm: float
+    tolerance_cm: float
+    method: str
+
+
+@dataclass(frozen=True)
+class Suite:
+    name: str
+    path: Path
+    obstacles: tuple[ObstacleSpec, ...]
+    methods: tuple[MethodSpec, ...]
+    replay_noise_seeds: int = 10
+    gifs: bool = False
+    max_height: MaxHeightSpec | None = None
+    description: str = ""
+    cells: tuple[tuple[str, str], ...] = field(default=())  # (obstacle, method) in run order
+
+    def method(self, name: str) -> MethodSpec:
+        return next(m for m in self.methods if m.name == name)
+
+    def obstacle(self, name: str) -> ObstacleSpec:
+        return next(o for o in self.obstacles if o.name == name)
+
+
+# ---------------------------------------------------------------------------------------------
+# Terrain families
+
+
+def _cm(value: float) -> str:
+    return f"{value:g}".replace(".", "_").replace("-", "m")
+
+
+def _terrain(name: str, description: str, boxes: list[dict[str, Any]], start_x: float = 0.0, goal_x: float = 0.12) -> dict[str, Any]:
+    return {"name": name, "description": description, "start": {"x": start_x, "y": 0.0, "yaw_deg": 0.0},
+            "goal": {"x": goal_x}, "friction": 1.0, "boxes": boxes}
+
+
+def step_terrain(height_cm: float) -> dict[str, Any]:
+    """A straight step across the path (0 cm: flat ground with the same start and goal)."""
+    h = height_cm / 100.0
+    boxes = [] if h <= 0 else [{
+        "name": "step", "center": [FACE_X + STEP_DEPTH / 2, 0.0, h / 2], "size": [STEP_DEPTH, STEP_WIDTH, h], "yaw_deg": 0.0,
+    }]
+    return _terrain(f"step{_cm(height_cm)}cm", f"A {height_cm:g} cm step across the path, face at x = {FACE_X} m (generated).", boxes)
+
+
+def angled_step_terrain(height_cm: float, angle_deg: float) -> dict[str, Any]:
+    """A step yawed by `angle_deg` (positive: the face is nearer on the left); its face crosses
+    y = 0 at x = FACE_X. The robot starts far enough back that its nearer front foot is ~2.7 cm
+    from the face, and the goal line lies past the face for every |y| <= 0.219 m."""
+    h, a = height_cm / 100.0, math.radians(angle_deg)
+    nearest_face_x = FACE_X - HALF_SPAN_Y * abs(math.tan(a))
+    start_x = min(0.0, round(nearest_face_x - 0.102, 3))
+    goal_x = round(FACE_X + GOAL_HALF_WIDTH * abs(math.tan(a)), 3)
+    half = ANGLED_DEPTH / 2
+    center = [FACE_X + half * math.cos(a), half * math.sin(a), h / 2]
+    box = {"name": "step", "center": [round(v, 6) for v in center], "size": [ANGLED_DEPTH, STEP_WIDTH, h], "yaw_deg": float(angle_deg)}
+    return _terrain(f"angled_step{_cm(height_cm)}cm_{_cm(angle_deg)}deg",
+                    f"A {height_cm:g} cm step yawed {angle_deg:g} deg; face through (x = {FACE_X}, y = 0) (generated).", [box],
+                    start_x=start_x, goal_x=max(goal_x, 0.12))
+
+
+def irregular_step_terrain(right_cm: float, left_cm: float) -> dict[str, Any]:
+    """A step whose right half (y < 0) and left half (y > 0) have different heights (Fig. 4)."""
+    boxes = []
+    for side, height_cm, sign in (("right", right_cm, -1.0), ("left", left_cm, 1.0)):
+        h = height_cm / 100.0
+        if h > 0:
+            boxes.append({"name": f"{side}_{_cm(height_cm)}cm", "center": [FACE_X + STEP_DEPTH / 2, sign * STEP_WIDTH / 4, h / 2],
+                          "size": [STEP_DEPTH, STEP_WIDTH / 2, h], "yaw_deg": 0.0})
+    return _terrain(f"irregular_{_cm(right_cm)}_{_cm(left_cm)}",
+                    f"An irregular step: {right_cm:g} cm on the right half, {left_cm:g} cm on the left (generated).", boxes)
+
+
+# ---------------------------------------------------------------------------------------------
+# Reading a suite file
+
+
+def _number(value: Any, file: Path, key: str, low: float | None = None, high: float | None = None) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ConfigError(file, key, f"a finite number, got {value!r}")
+    if (low is not None and value < low) or (high is not None and value > high):
+        raise ConfigError(file, key, f"a number in [{low}, {high}], got {value!r}")
+    return float(value)
+
+
+def _numbers(value: Any, file: Path, key: str, low: float, high: float) -> list[float]:
+    values = value if isinstance(value, list) else [value]
+    if not values:
+        raise ConfigError(file, key, "a number or a non-empty list of numbers")
+    return [_number(v, file, f"{key}[{i}]", low, high) for i, v in enumerate(values)]
+
+
+def _obstacles(entry: Any, index: int, file: Path) -> list[ObstacleSpec]:
+    key = f"obstacles[{index}]"
+    entry = check_mapping(entry, file, key, {"family", "obstacle", "height_cm", "angle_deg", "split_cm", "methods"})
+    methods = None
+    if "methods" in entry:
+        if not isinstance(entry["methods"], list) or not all(isinstance(m, str) for m in entry["methods"]):
+            raise ConfigError(file, f"{key}.methods", "a list of method names")
+        methods = tuple(entry["methods"])
+    if "obstacle" in entry:
+        if "family" in entry:
+            raise ConfigError(file, f"{key}.family", "either family or obstacle, not both")
+        try:
+            path = resolve_obstacle(str(entry["obstacle"])) if not (file.parent / str(entry["obstacle"])).is_file() \
+                else (file.parent / str(entry["obstacle"])).resolve()
+        except ConfigError as error:
+            raise ConfigError(file, f"{key}.obstacle", error.expected) from None
+        from quadclimb.config import load_terrain
+
+        return [ObstacleSpec(load_terrain(path).name, "file", {}, path=path, methods=methods)]
+    family = entry.get("family")
+    if family not in FAMILIES:
+        raise ConfigError(file, f"{key}.family", f"one of {list(FAMILIES)} (or an `obstacle:` entry), got {family!r}")
+    specs = []
+    if family == "step":
+        for h in _numbers(entry.get("height_cm"), file, f"{key}.height_cm", 0.0, 12.0):
+            specs.append(ObstacleSpec("", family, {"height_cm": h}, step_terrain(h), methods=methods))
+    elif family == "angled_step":
+        for h in _numbers(entry.get("height_cm"), file, f"{key}.height_cm", 0.5, 12.0):
+            for a in _numbers(entry.get("angle_deg"), file, f"{key}.angle_deg", -45.0, 45.0):
+                specs.append(ObstacleSpec("", family, {"height_cm": h, "angle_deg": a}, angled_step_terrain(h, a), methods=methods))
+    else:
+        splits = entry.get("split_cm")
+        if not isinstance(splits, list) or not splits:
+            raise ConfigError(file, f"{key}.split_cm", "a list of [right_cm, left_cm] pairs")
+        for i, pair in enumerate(splits):
+            if not isinstance(pair, list) or len(pair) != 2:
+                raise ConfigError(file, f"{key}.split_cm[{i}]", f"a pair [right_cm, left_cm], got {pair!r}")
+            r, l_ = (_number(v, file, f"{key}.split_cm[{i}]", 0.0, 12.0) for v in pair)
+            specs.append(ObstacleSpec("", family, {"right_cm": r, "left_cm": l_}, irregular_step_terrain(r, l_), methods=methods))
+    return [ObstacleSpec(s.terrain["name"], s.family, s.parameters, s.terrain, methods=s.methods) for s in specs]
+
+
+def _method(entry: Any, index: int, file: Path) -> MethodSpec:
+    key = f"methods[{index}]"
+    entry = check_mapping(entry, file, key, {"name", "planner", "width", "value", "budget"})
+    name = entry.get("name")
+    if not isinstance(name, str) or not name or "/" in name:
+        raise ConfigError(file, f"{key}.name", f"a method name (no '/'), got {name!r}")
+    planner = entry.get("planner")
+    if planner not in PLANNERS:
+        raise ConfigError(file, f"{key}.planner", f"one of {list(PLANNERS)}, got {planner!r}")
+    width = entry.get("width", 10)
+    if isinstance(width, bool) or not isinstance(width, int) or width < 1:
+        raise ConfigError(file, f"{key}.width", f"a positive integer, got {width!r}")
+    value = None
+    if "value" in entry:
+        v = check_mapping(entry["value"], file, f"{key}.value", {"method", "beta"})
+        if v.get("method") not in VALUE_METHODS:
+            raise ConfigError(file, f"{key}.value.method", f"one of {list(VALUE_METHODS)}, got {v.get('method')!r}")
+        value = ValueSpec(v["method"], _number(v.get("beta", 1.0), file, f"{key}.value.beta", 0.0, 1e6))
+    spec = MethodSpec(name, planner, width if planner == "beam" else 1, value)
+    if planner == "rrt":
+        budget = check_mapping(entry.get("budget", {}), file, f"{key}.budget", {"factor", "of", "seconds"})
+        if "seconds" in budget:
+            spec = MethodSpec(name, planner, 1, value, budget_s=_number(budget["seconds"], file, f"{key}.budget.seconds", 1.0, 1e5))
+        else:
+            if not isinstance(budget.get("of"), str):
+                raise ConfigError(file, f"{key}.budget.of", "the name of the method whose planning time sets the budget")
+            factor = _number(budget.get("factor", 10.0), file, f"{key}.budget.factor", 1.0, 1000.0)
+            spec = MethodSpec(name, planner, 1, value, budget_factor=factor, budget_of=budget["of"])
+    return spec
+
+
+def load_suite(path: str | Path) -> Suite:
+    """Read and validate a suite file; every error is one `ConfigError` line."""
+    file = Path(path)
+    document = check_mapping(read_yaml_file(file), file, "<top level>", {"schema_version", "kind", "name", "description", "obstacles",
+                                                         "methods", "replay_noise_seeds", "gifs", "max_height"})
+    if document.get("kind") != SUITE_KIND:
+        raise ConfigError(file, "kind", repr(SUITE_KIND))
+    if document.get("schema_version") != SCHEMA_VERSION:
+        raise ConfigError(file, "schema_version", str(SCHEMA_VERSION))
+    name = document.get("name")
+    if not isinstance(name, str) or not name or "/" in name:
+        raise ConfigError(file, "name", f"a suite name (no '/'), got {name!r}")
+    for required in ("obstacles", "methods"):
+        if not isinstance(document.get(required), list) or not document[required]:
+            raise ConfigError(file, required, f"a non-empty list of {required}")
+    methods = tuple(_method(m, i, file) for i, m in enumerate(document["methods"]))
+    names = [m.name for m in methods]
+    for m in methods:
+        if names.count(m.name) > 1:
+            raise ConfigError(file, "methods", f"unique method names, {m.name!r} appears twice")
+    obstacles = tuple(o for i, e in enumerate(document["obstacles"]) for o in _obstacles(e, i, file))
+    seen: set[str] = set()
+    for o in obstacles:
+        if o.name in seen:
+            raise ConfigError(file, "obstacles", f"unique obstacles, {o.name!r} appears twice")
+        seen.add(o.name)
+        for m in o.methods or ():
+            if m not in names:
+                raise ConfigError(file, "obstacles", f"methods of {o.name!r} among {names}, got unknown method {m!r}")
+    for i, m in enumerate(methods):
+        if m.budget_of is not None and (m.budget_of not in names or m.budget_of == m.name):
+            raise ConfigError(file, f"methods[{i}].budget.of", f"another method of this suite, got {m.budget_of!r}")
+    seeds = document.get("replay_noise_seeds", 10)
+    if isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 0:
+        raise ConfigError(file, "replay_noise_seeds", f"a non-negative integer, got {seeds!r}")
+    gifs = document.get("gifs", False)
+    if not isinstance(gifs, bool):
+        raise ConfigError(file, "gifs", f"true or false, got {gifs!r}")
+    max_height = None
+    if "max_height" in document:
+        mh = check_mapping(document["max_height"], file, "max_height", {"low_cm", "high_cm", "tolerance_cm", "method"})
+        low = _number(mh.get("low_cm"), file, "max_height.low_cm", 0.0, 30.0)
+        high = _number(mh.get("high_cm"), file, "max_height.high_cm", low, 30.0)
+        tol = _number(mh.get("tolerance_cm", 0.5), file, "max_height.tolerance_cm", 0.05, 10.0)
+        if mh.get("method") not in names:
+            raise ConfigError(file, "max_height.method", f"one of {names}, got {mh.get('method')!r}")
+        max_height = MaxHeightSpec(low, high, tol, mh["method"])
+    cells = []
+    # Reference methods (budget_of) run first on each obstacle so an RRT budget can be set.
+    order = sorted(methods, key=lambda m: m.budget_of is not None)
+    for o in obstacles:
+        for m in order:
+            if o.methods is None or m.name in o.methods:
+                cells.append((o.name, m.name))
+    for i, m in enumerate(methods):
+        if m.budget_of is not None:
+            for o in obstacles:
+                if (o.name, m.name) in cells and (o.name, m.budget_of) not in cells:
+                    raise ConfigError(file, f"methods[{i}].budget.of", f"{m.budget_of!r} to run on {o.name!r} too")
+    return Suite(name, file, obstacles, methods, seeds, gifs, max_height, str(document.get("description", "")), tuple(cells))

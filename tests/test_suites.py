@@ -1,0 +1,159 @@
+"""Experiment suites (`quadclimb bench-suite`): files, terrain families, a tiny suite end to end,
+resuming after a kill."""
+
+from __future__ import annotations
+
+import json
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from quadclimb.cli import app
+from quadclimb.config import load_terrain, resolve_obstacle, terrain_config_from_dict
+from quadclimb.experiments.runner import SuiteRun, cell_dir
+from quadclimb.experiments.suites import angled_step_terrain, irregular_step_terrain, load_suite, step_terrain
+from quadclimb.policy_search import SerialExecutor
+
+runner = CliRunner()
+
+TINY = """\
+schema_version: 1
+kind: bench_suite
+name: tiny
+obstacles:
+  - {family: step, height_cm: [0]}
+  - {obstacle: step4cm}
+methods:
+  - {name: greedy, planner: greedy}
+  - {name: beam2, planner: beam, width: 2}
+replay_noise_seeds: 2
+"""
+
+CELL_KEYS = {"success", "failure_kind", "footsteps", "sim_time_s", "planning_wall_s", "rollouts", "min_cg_margin_m",
+             "max_torque_fraction", "max_body_tilt_deg", "noisy_replays", "noisy_replay_successes"}
+
+
+def timing_free(cell: dict) -> dict:
+    return {k: v for k, v in cell.items() if k not in ("planning_wall_s", "cell_wall_s")}
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory):
+    """The tiny suite run once through the CLI (two obstacles x two methods)."""
+    root = tmp_path_factory.mktemp("suite")
+    suite = root / "tiny.yaml"
+    suite.write_text(TINY)
+    out = root / "out"
+    result = runner.invoke(app, ["bench-suite", "--suite", str(suite), "--workers", "1", "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    return suite, out
+
+
+def test_tiny_suite_runs_end_to_end_with_every_metric(tiny_run):
+    suite, out = tiny_run
+    document = json.loads((out / "results.json").read_text())
+    assert document["suite"] == "tiny"
+    assert document["wall_s"] == pytest.approx(sum(c["cell_wall_s"] for c in document["cells"]), abs=0.2)
+    cells = document["cells"]
+    assert [(c["obstacle"], c["method"]) for c in cells] == [
+        ("step0cm", "greedy"), ("step0cm", "beam2"), ("step4cm", "greedy"), ("step4cm", "beam2")]
+    for c in cells:
+        assert CELL_KEYS <= set(c), c
+        assert c["rollouts"] > 0 and c["planning_wall_s"] > 0
+        assert (out / c["plan"]).is_file() and (out / c["plan"]).with_name("top_view.png").is_file()
+        if c["success"]:
+            assert c["failure_kind"] is None and c["footsteps"] > 0 and 0 < c["max_torque_fraction"] <= 1.01
+        else:
+            assert c["failure_kind"]  # every miss says why
+    flat = [c for c in cells if c["obstacle"] == "step0cm"]
+    assert all(c["success"] for c in flat)  # flat ground is walked over to the goal
+    # The generated terrain is saved with the results.
+    assert load_terrain(out / "terrains" / "step0cm.yaml").boxes == ()
+    table = (out / "results.md").read_text()
+    assert "| `step4cm` | beam2 |" in table
+    for plot in ("success_vs_height.png", "planning_time.png", "learning_curve.png"):
+        assert (out / plot).stat().st_size > 1000
+
+
+def test_rerun_keeps_finished_cells_and_recomputes_a_missing_one_identically(tiny_run):
+    suite, out = tiny_run
+    before = json.loads((out / "results.json").read_text())["cells"]
+    # A cell that had not finished: its plan may be on disk, its cell.json is not.
+    (cell_dir(out, "step4cm", "greedy") / "cell.json").unlink()
+    run = SuiteRun(load_suite(suite), out, SerialExecutor())
+    after = run.run()["cells"]
+    assert run.recomputed == [("step4cm", "greedy")]
+    assert [timing_free(c) for c in after] == [timing_free(c) for c in before]
+
+
+def test_a_killed_run_keeps_its_finished_cells(tmp_path: Path):
+    suite = tmp_path / "tiny.yaml"
+    suite.write_text(TINY)
+    out = tmp_path / "out"
+    first = cell_dir(out, "step0cm", "greedy") / "cell.json"
+    process = subprocess.Popen([sys.executable, "-m", "quadclimb.cli", "bench-suite", "--suite", str(suite), "--workers", "1",
+                                "--out", str(out)], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 120
+    while not first.is_file() and time.monotonic() < deadline and process.poll() is None:
+        time.sleep(0.2)
+    assert first.is_file(), "the first cell never finished"
+    process.send_signal(signal.SIGTERM)
+    assert process.wait(timeout=60) == 130
+    kept = json.loads(first.read_text())
+    run = SuiteRun(load_suite(suite), out, SerialExecutor())
+    cells = run.run()["cells"]
+    assert ("step0cm", "greedy") not in run.recomputed
+    assert timing_free(cells[0]) == timing_free(kept)
+    assert not list(out.rglob("*.tmp*"))  # no half-written file left behind
+
+
+@pytest.mark.parametrize(
+    "change, key",
+    [
+        (("- {name: greedy, planner: greedy}", "- {name: greedy, planner: astar}"), "methods[0].planner"),
+        (("- {obstacle: step4cm}", "- {obstacle: nosuch}"), "obstacles[1].obstacle"),
+        (("- {family: step, height_cm: [0]}", "- {family: stairs, height_cm: [0]}"), "obstacles[0].family"),
+        (("- {obstacle: step4cm}", "- {obstacle: step4cm, methods: [beam9]}"), "obstacles"),
+        (("replay_noise_seeds: 2", "replay_noise_seeds: two"), "replay_noise_seeds"),
+    ],
+)
+def test_bad_suite_files_exit_2_with_one_line(tmp_path: Path, change, key):
+    path = tmp_path / "bad.yaml"
+    path.write_text(TINY.replace(*change))
+    result = runner.invoke(app, ["bench-suite", "--suite", str(path), "--out", str(tmp_path / "out")])
+    assert result.exit_code == 2, result.output
+    lines = [line for line in result.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1 and str(path) in lines[0] and key in lines[0], lines
+    assert not (tmp_path / "out").exists()
+
+
+def test_generated_terrains_match_the_shipped_ones():
+    for generated, shipped in ((step_terrain(4), "step4cm"), (angled_step_terrain(4, 20), "angled_step4cm_20deg"),
+                               (irregular_step_terrain(6, 3), "irregular_6_3")):
+        a, b = terrain_config_from_dict(generated), load_terrain(resolve_obstacle(shipped))
+        assert (a.start_x, a.start_y, a.goal_x) == pytest.approx((b.start_x, b.start_y, b.goal_x))
+        assert len(a.boxes) == len(b.boxes)
+        for x, y in zip(a.boxes, b.boxes):
+            assert np.allclose(x.center, y.center, atol=1e-6) and np.allclose(x.size, y.size)
+            assert x.yaw_deg == pytest.approx(y.yaw_deg)
+    # A mirrored angle mirrors the step and keeps the goal as far past the face.
+    left, right = terrain_config_from_dict(angled_step_terrain(4, 20)), terrain_config_from_dict(angled_step_terrain(4, -20))
+    assert right.goal_x == left.goal_x and right.start_x == left.start_x
+    assert right.boxes[0].center[1] == pytest.approx(-left.boxes[0].center[1])
+
+
+def test_shipped_suites_load():
+    root = Path(__file__).resolve().parents[1] / "configs" / "suites"
+    paper = load_suite(root / "paper.yaml")
+    heights = sorted(o.parameters["height_cm"] for o in paper.obstacles if o.family == "step")
+    assert heights == [0, 1, 2, 3, 4, 5, 6]
+    angles = sorted(o.parameters["angle_deg"] for o in paper.obstacles if o.family == "angled_step")
+    assert angles == [-30, -20, -10, 10, 20, 30]
+    assert {m.value.label() for m in load_suite(root / "ablations.yaml").methods if m.value} == {"qp_beta0", "bellman", "td"}
+    assert any(m.planner == "rrt" and m.budget_factor >= 10 for m in load_suite(root / "baselines.yaml").methods)
