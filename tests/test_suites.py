@@ -155,5 +155,5 @@ def test_shipped_suites_load():
     assert heights == [0, 1, 2, 3, 4, 5, 6]
     angles = sorted(o.parameters["angle_deg"] for o in paper.obstacles if o.family == "angled_step")
     assert angles == [-30, -20, -10, 10, 20, 30]
-    assert {m.value.label() for m in load_suite(root / "ablations.yaml").methods if m.value} == {"qp_beta0", "bellman", "td"}
+    assert {m.value.label() for m in load_suite(root / "ablations.yaml").methods if m.value} == {"qp_beta0", "bellman", "td_lr0.002"}
     assert any(m.planner == "rrt" and m.budget_factor >= 10 for m in load_suite(root / "baselines.yaml").methods)

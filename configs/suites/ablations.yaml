@@ -11,7 +11,7 @@ methods:
   - {name: qp_w2, planner: beam, width: 2}
   - {name: beta0_w2, planner: beam, width: 2, value: {method: qp, beta: 0}}
   - {name: bellman_w2, planner: beam, width: 2, value: {method: bellman}}
-  - {name: td_w2, planner: beam, width: 2, value: {method: td}}
+  - {name: td_w2, planner: beam, width: 2, value: {method: td, lr: 0.002}}
   - {name: greedy, planner: greedy}
   - {name: beam1, planner: beam, width: 1}
   - {name: beam5, planner: beam, width: 5}

@@ -49,9 +49,10 @@ def results_markdown(document: dict[str, Any]) -> str:
     mh = document.get("max_height")
     if mh:
         probes = ", ".join(f"{p['height_cm']:g} cm {'yes' if p['success'] else 'no'}" for p in mh["probes"])
-        lines += ["", f"Max-height sweep ({mh['method']}, bisection to {mh['tolerance_cm']:g} cm): tallest step climbed "
+        probe_failures = "; ".join(f"{c['obstacle']}: {c['failure_kind']}" for c in mh.get("cells", []) if not c["success"])
+        lines += ["", f"Max-height sweep ({mh['method']}, bisection to {mh['tolerance_cm']:g} cm, probes not counted above): tallest step climbed "
                       f"**{_fmt(mh['max_height_cm'], ' cm', 2)}**; robot body height standing {mh['standing_body_height_cm']:g} cm. "
-                      f"Probes: {probes}. {mh.get('note', '')}"]
+                      f"Probes: {probes}. {mh.get('note', '')}" + (f" Why the failing probes fail: {probe_failures}." if probe_failures else "")]
     lines += ["", "Column notes: min CG margin is the smallest support-triangle margin of the three support feet over "
               "every control step of every footstep (negative while the moving foot is still down); max torque is "
               "over the noise-free open-loop replay; the failure kind says how the search stopped and what its "
@@ -113,7 +114,7 @@ def write_report(out: Path) -> list[Path]:
         ax.set_title("policy search behind the shipped controller")
         save(fig, "learning_curve.png")
 
-    for c in cells:
+    for c in cells + document.get("max_height", {}).get("cells", []):
         written.append(plot_top_view(out, c, plt))
     return written
 

@@ -71,10 +71,19 @@ class SuiteRun:
 
             shipped = load_value(SHIPPED_VALUE, FEATURE_NAMES)
             path.parent.mkdir(parents=True, exist_ok=True)
-            command = (f"quadclimb fit-value --labels {SHIPPED_LABELS.relative_to(PACKAGE_ROOT)} --method {method.value.method} "
-                       f"--alpha {shipped.alpha:g} --beta {method.value.beta:g} --gamma {shipped.gamma:g} --out {path}")
-            self.say(f"fitting value weights {method.value.label()}")
-            run_fit_value(SHIPPED_LABELS, method.value.method, shipped.alpha, method.value.beta, shipped.gamma, path, command)
+            from quadclimb.config import ConfigError
+            from quadclimb.highlevel.value import ValueFitError
+
+            spec = method.value
+            command = (f"quadclimb fit-value --labels {SHIPPED_LABELS.relative_to(PACKAGE_ROOT)} --method {spec.method} "
+                       f"--alpha {shipped.alpha:g} --beta {spec.beta:g} --gamma {shipped.gamma:g}"
+                       + (f" --td-lr {spec.lr:g}" if spec.method == "td" else "") + f" --out {path}")
+            self.say(f"fitting value weights {spec.label()}")
+            try:
+                run_fit_value(SHIPPED_LABELS, spec.method, shipped.alpha, spec.beta, shipped.gamma, path, command, td_lr=spec.lr)
+            except ValueFitError as error:
+                index = [m.name for m in self.suite.methods].index(method.name)
+                raise ConfigError(self.suite.path, f"methods[{index}].value", f"a value fit that succeeds ({error})") from None
         return path
 
     # -- cells ----------------------------------------------------------------------------
@@ -236,14 +245,16 @@ class SuiteRun:
 
     def write_results(self, done: dict[tuple[str, str], dict], max_height: dict | None = None) -> dict[str, Any]:
         order = {c: i for i, c in enumerate(self.suite.cells)}
-        cells = sorted(done.values(), key=lambda c: order.get((c["obstacle"], c["method"]), len(order)))
+        cells = [done[c] for c in self.suite.cells if c in done]
+        probes = [cell for key, cell in done.items() if key not in order]  # the max-height bisection's
         document = {"suite": self.suite.name, "suite_file": str(self.suite.path), "cells": cells,
-                    # Wall time of the whole suite on this run's workers: the sum over its cells,
-                    # each measured when it was computed (a resumed run adds up the same way).
-                    "wall_s": round(sum(c.get("cell_wall_s", 0.0) for c in cells), 1),
+                    # Wall time of the whole suite on this run's workers: the sum over its cells
+                    # and probes, each measured when it was computed (a resumed run adds up the
+                    # same way).
+                    "wall_s": round(sum(c.get("cell_wall_s", 0.0) for c in cells + probes), 1),
                     "workers": getattr(self.executor, "workers", 1)}
         if max_height is not None:
-            document["max_height"] = max_height
+            document["max_height"] = {**max_height, "cells": probes}
         atomic_write_text(self.out / "results.json", json.dumps(document, indent=1) + "\n")
         return document
 

@@ -23,8 +23,8 @@ max_height: {low_cm: 6, high_cm: 12, tolerance_cm: 0.5, method: beam10}   # opti
 ```
 
 `value:` refits eq. 10 on the shipped labels (`configs/labels/step2_6cm.yaml`) with the shipped
-value's alpha and gamma and the given method (`qp` with any beta, `bellman`, `td`); the weights
-are saved with the results. Every error is one `ConfigError` line.
+value's alpha and gamma and the given method (`qp` with any beta, `bellman`, `td` with step size
+`lr`); the weights are saved with the results. Every error is one `ConfigError` line.
 """
 
 from __future__ import annotations
@@ -67,9 +67,12 @@ class ObstacleSpec:
 class ValueSpec:
     method: str  # qp, bellman, td
     beta: float = 1.0
+    lr: float = 0.002  # td: step size; fit_td wants lr x 28 features well below 1 (0.01 diverged)
 
     def label(self) -> str:
-        return f"{self.method}_beta{self.beta:g}" if self.method == "qp" else self.method
+        if self.method == "qp":
+            return f"qp_beta{self.beta:g}"
+        return f"td_lr{self.lr:g}" if self.method == "td" else self.method
 
 
 @dataclass(frozen=True)
@@ -235,10 +238,11 @@ def _method(entry: Any, index: int, file: Path) -> MethodSpec:
         raise ConfigError(file, f"{key}.width", f"a positive integer, got {width!r}")
     value = None
     if "value" in entry:
-        v = check_mapping(entry["value"], file, f"{key}.value", {"method", "beta"})
+        v = check_mapping(entry["value"], file, f"{key}.value", {"method", "beta", "lr"})
         if v.get("method") not in VALUE_METHODS:
             raise ConfigError(file, f"{key}.value.method", f"one of {list(VALUE_METHODS)}, got {v.get('method')!r}")
-        value = ValueSpec(v["method"], _number(v.get("beta", 1.0), file, f"{key}.value.beta", 0.0, 1e6))
+        value = ValueSpec(v["method"], _number(v.get("beta", 1.0), file, f"{key}.value.beta", 0.0, 1e6),
+                          _number(v.get("lr", ValueSpec.lr), file, f"{key}.value.lr", 1e-9, 1.0))
     spec = MethodSpec(name, planner, width if planner == "beam" else 1, value)
     if planner == "rrt":
         budget = check_mapping(entry.get("budget", {}), file, f"{key}.budget", {"factor", "of", "seconds"})
