@@ -109,7 +109,7 @@ def bench_suite_record() -> dict[str, float]:
     document = json.loads(results.read_text())
     cells = document["cells"]
     return {"paper_suite_wall_s": float(document.get("wall_s", float("nan"))),
-            "paper_suite_workers": float(document.get("workers") or 0),
+            "paper_suite_workers": float(max(document.get("workers") or [0])),
             "paper_suite_cells": float(len(cells)),
             "paper_suite_success_fraction": sum(c["success"] for c in cells) / len(cells)}
 

@@ -144,6 +144,7 @@ class SuiteRun:
             "value": method.value.label() if method.value else "shipped",
             "success": bool(result.success),
             "planning_wall_s": round(wall, 2),
+            "workers": getattr(self.executor, "workers", 1),
             "rollouts": int(moves),
             **extra,
             **self.plan_metrics(plan_json, result),
@@ -252,7 +253,8 @@ class SuiteRun:
                     # and probes, each measured when it was computed (a resumed run adds up the
                     # same way).
                     "wall_s": round(sum(c.get("cell_wall_s", 0.0) for c in cells + probes), 1),
-                    "workers": getattr(self.executor, "workers", 1)}
+                    # the worker counts the cells were computed with (a rerun may use others)
+                    "workers": sorted({c.get("workers", getattr(self.executor, "workers", 1)) for c in cells + probes})}
         if max_height is not None:
             document["max_height"] = {**max_height, "cells": probes}
         atomic_write_text(self.out / "results.json", json.dumps(document, indent=1) + "\n")
