@@ -67,7 +67,7 @@ plans: $(STAMP)  ## plan and replay the README's obstacles with the shipped arti
 	$(PY) scripts/plan_table.py $(addprefix results/plans/,$(PLANNED) four_heights_w2 four_heights_w2_beta0) > results/plans/table.md
 	cat results/plans/table.md
 
-reproduce: $(STAMP)  ## the paper's experiments: suites paper, ablations, baselines -> results/<suite>/ (~1 h)
+reproduce: $(STAMP)  ## the paper's experiments: suites paper, ablations, baselines -> results/<suite>/ (~45 min)
 	$(QC) bench-suite --suite configs/suites/paper.yaml --workers 2
 	$(QC) bench-suite --suite configs/suites/ablations.yaml --workers 2
 	$(QC) bench-suite --suite configs/suites/baselines.yaml --workers 2
