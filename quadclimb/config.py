@@ -68,6 +68,16 @@ def read_yaml_file(file: Path) -> Any:
         raise ConfigError(file, "<file>", f"valid YAML{line}") from None
 
 
+def check_number(value: Any, file: str | os.PathLike, key: str, low: float | None = None, high: float | None = None) -> float:
+    """`value` as a finite float (bools refused), optionally within [low, high], else one
+    ConfigError line."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ConfigError(file, key, f"a finite number, got {value!r}")
+    if (low is not None and value < low) or (high is not None and value > high):
+        raise ConfigError(file, key, f"a number in [{low}, {high}], got {value!r}")
+    return float(value)
+
+
 def check_mapping(value: Any, file: str | os.PathLike, key: str, allowed: set[str]) -> dict[str, Any]:
     """`value` as a mapping whose keys are all in `allowed`, else one ConfigError line (for the
     small YAML files other than terrains: task lists, suites)."""

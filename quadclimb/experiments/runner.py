@@ -16,7 +16,7 @@ from __future__ import annotations
 import collections
 import json
 import time
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from pathlib import Path
 from typing import Any, Callable
 
@@ -210,7 +210,6 @@ class SuiteRun:
     def max_height(self, done: dict[tuple[str, str], dict]) -> dict[str, Any]:
         """Bisection on the step height: the tallest step the shipped controller climbs with
         the given method, to within the tolerance. Each probe is a cell (kept on resume)."""
-        from quadclimb.experiments.suites import ObstacleSpec
         from quadclimb.robot import load_robot, nominal_stance
 
         mh = self.suite.max_height
@@ -288,8 +287,6 @@ def _method_dict(method: MethodSpec) -> dict[str, Any]:
 
 
 def _with_obstacle(suite: Suite, spec: ObstacleSpec) -> Suite:
-    from dataclasses import replace
-
     return replace(suite, obstacles=suite.obstacles + (spec,))
 
 

@@ -34,7 +34,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from quadclimb.config import ConfigError, check_mapping, read_yaml_file, resolve_obstacle
+from quadclimb.config import ConfigError, check_mapping, check_number, read_yaml_file, resolve_obstacle
 
 SUITE_KIND = "bench_suite"
 SCHEMA_VERSION = 1
@@ -167,19 +167,11 @@ def irregular_step_terrain(right_cm: float, left_cm: float) -> dict[str, Any]:
 # Reading a suite file
 
 
-def _number(value: Any, file: Path, key: str, low: float | None = None, high: float | None = None) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise ConfigError(file, key, f"a finite number, got {value!r}")
-    if (low is not None and value < low) or (high is not None and value > high):
-        raise ConfigError(file, key, f"a number in [{low}, {high}], got {value!r}")
-    return float(value)
-
-
-def _numbers(value: Any, file: Path, key: str, low: float, high: float) -> list[float]:
+def _number_list(value: Any, file: Path, key: str, low: float, high: float) -> list[float]:
     values = value if isinstance(value, list) else [value]
     if not values:
         raise ConfigError(file, key, "a number or a non-empty list of numbers")
-    return [_number(v, file, f"{key}[{i}]", low, high) for i, v in enumerate(values)]
+    return [check_number(v, file, f"{key}[{i}]", low, high) for i, v in enumerate(values)]
 
 
 def _obstacles(entry: Any, index: int, file: Path) -> list[ObstacleSpec]:
@@ -206,11 +198,11 @@ def _obstacles(entry: Any, index: int, file: Path) -> list[ObstacleSpec]:
         raise ConfigError(file, f"{key}.family", f"one of {list(FAMILIES)} (or an `obstacle:` entry), got {family!r}")
     specs = []
     if family == "step":
-        for h in _numbers(entry.get("height_cm"), file, f"{key}.height_cm", 0.0, 12.0):
+        for h in _number_list(entry.get("height_cm"), file, f"{key}.height_cm", 0.0, 12.0):
             specs.append(ObstacleSpec("", family, {"height_cm": h}, step_terrain(h), methods=methods))
     elif family == "angled_step":
-        for h in _numbers(entry.get("height_cm"), file, f"{key}.height_cm", 0.5, 12.0):
-            for a in _numbers(entry.get("angle_deg"), file, f"{key}.angle_deg", -45.0, 45.0):
+        for h in _number_list(entry.get("height_cm"), file, f"{key}.height_cm", 0.5, 12.0):
+            for a in _number_list(entry.get("angle_deg"), file, f"{key}.angle_deg", -45.0, 45.0):
                 specs.append(ObstacleSpec("", family, {"height_cm": h, "angle_deg": a}, angled_step_terrain(h, a), methods=methods))
     else:
         splits = entry.get("split_cm")
@@ -219,7 +211,7 @@ def _obstacles(entry: Any, index: int, file: Path) -> list[ObstacleSpec]:
         for i, pair in enumerate(splits):
             if not isinstance(pair, list) or len(pair) != 2:
                 raise ConfigError(file, f"{key}.split_cm[{i}]", f"a pair [right_cm, left_cm], got {pair!r}")
-            r, l_ = (_number(v, file, f"{key}.split_cm[{i}]", 0.0, 12.0) for v in pair)
+            r, l_ = (check_number(v, file, f"{key}.split_cm[{i}]", 0.0, 12.0) for v in pair)
             specs.append(ObstacleSpec("", family, {"right_cm": r, "left_cm": l_}, irregular_step_terrain(r, l_), methods=methods))
     return [ObstacleSpec(s.terrain["name"], s.family, s.parameters, s.terrain, methods=s.methods) for s in specs]
 
@@ -241,17 +233,17 @@ def _method(entry: Any, index: int, file: Path) -> MethodSpec:
         v = check_mapping(entry["value"], file, f"{key}.value", {"method", "beta", "lr"})
         if v.get("method") not in VALUE_METHODS:
             raise ConfigError(file, f"{key}.value.method", f"one of {list(VALUE_METHODS)}, got {v.get('method')!r}")
-        value = ValueSpec(v["method"], _number(v.get("beta", 1.0), file, f"{key}.value.beta", 0.0, 1e6),
-                          _number(v.get("lr", ValueSpec.lr), file, f"{key}.value.lr", 1e-9, 1.0))
+        value = ValueSpec(v["method"], check_number(v.get("beta", 1.0), file, f"{key}.value.beta", 0.0, 1e6),
+                          check_number(v.get("lr", ValueSpec.lr), file, f"{key}.value.lr", 1e-9, 1.0))
     spec = MethodSpec(name, planner, width if planner == "beam" else 1, value)
     if planner == "rrt":
         budget = check_mapping(entry.get("budget", {}), file, f"{key}.budget", {"factor", "of", "seconds"})
         if "seconds" in budget:
-            spec = MethodSpec(name, planner, 1, value, budget_s=_number(budget["seconds"], file, f"{key}.budget.seconds", 1.0, 1e5))
+            spec = MethodSpec(name, planner, 1, value, budget_s=check_number(budget["seconds"], file, f"{key}.budget.seconds", 1.0, 1e5))
         else:
             if not isinstance(budget.get("of"), str):
                 raise ConfigError(file, f"{key}.budget.of", "the name of the method whose planning time sets the budget")
-            factor = _number(budget.get("factor", 10.0), file, f"{key}.budget.factor", 1.0, 1000.0)
+            factor = check_number(budget.get("factor", 10.0), file, f"{key}.budget.factor", 1.0, 1000.0)
             spec = MethodSpec(name, planner, 1, value, budget_factor=factor, budget_of=budget["of"])
     return spec
 
@@ -297,9 +289,9 @@ def load_suite(path: str | Path) -> Suite:
     max_height = None
     if "max_height" in document:
         mh = check_mapping(document["max_height"], file, "max_height", {"low_cm", "high_cm", "tolerance_cm", "method"})
-        low = _number(mh.get("low_cm"), file, "max_height.low_cm", 0.0, 30.0)
-        high = _number(mh.get("high_cm"), file, "max_height.high_cm", low, 30.0)
-        tol = _number(mh.get("tolerance_cm", 0.5), file, "max_height.tolerance_cm", 0.05, 10.0)
+        low = check_number(mh.get("low_cm"), file, "max_height.low_cm", 0.0, 30.0)
+        high = check_number(mh.get("high_cm"), file, "max_height.high_cm", low, 30.0)
+        tol = check_number(mh.get("tolerance_cm", 0.5), file, "max_height.tolerance_cm", 0.05, 10.0)
         if mh.get("method") not in names:
             raise ConfigError(file, "max_height.method", f"one of {names}, got {mh.get('method')!r}")
         max_height = MaxHeightSpec(low, high, tol, mh["method"])

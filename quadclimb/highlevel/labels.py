@@ -26,10 +26,9 @@ from pathlib import Path
 from typing import Any, Callable
 
 import numpy as np
-import yaml
 
 from quadclimb.artifacts import read_artifact, write_artifact
-from quadclimb.config import ConfigError, TerrainConfig
+from quadclimb.config import ConfigError, TerrainConfig, read_yaml_file
 from quadclimb.highlevel.features import FEATURE_NAMES
 from quadclimb.highlevel.mdp import FootAction, FootstepMDP, PlannerSettings, PlanState
 from quadclimb.highlevel.planner import plan_footsteps, run_expand_job, ExpandJob
@@ -58,12 +57,7 @@ def load_hand_labels(path: Path) -> list[tuple[float, float]]:
     kind: footstep_hand_labels
     steps: [[0.05, 0.0], [0.07, 0.015], ...]   # (dx, dy) m per footstep, crawl order from LF
     ```"""
-    try:
-        document = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ConfigError(path, "<file>", "an existing file") from None
-    except yaml.YAMLError:
-        raise ConfigError(path, "<file>", "valid YAML") from None
+    document = read_yaml_file(Path(path))
     if not isinstance(document, dict) or document.get("kind") != HAND_KIND:
         raise ConfigError(path, "kind", repr(HAND_KIND))
     extra = sorted(set(document) - {"schema_version", "kind", "steps", "description"})

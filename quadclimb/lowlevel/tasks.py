@@ -40,7 +40,7 @@ from typing import Any
 
 import numpy as np
 
-from quadclimb.config import ConfigError, check_mapping, load_terrain, read_yaml_file, resolve_obstacle
+from quadclimb.config import ConfigError, check_mapping, check_number, load_terrain, read_yaml_file, resolve_obstacle
 from quadclimb.robot import FOOT_INDEX, LEG_NAMES
 
 TASKS_KIND = "lowlevel_tasks"
@@ -60,16 +60,10 @@ class FootTask:
     posture_targets: np.ndarray | None = None  # (12,) servo targets of that posture
 
 
-def _number(value: Any, file: Path, key: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise ConfigError(file, key, f"a finite number, got {value!r}")
-    return float(value)
-
-
 def _pair(value: Any, file: Path, key: str) -> tuple[float, float]:
     if not isinstance(value, list) or len(value) != 2:
         raise ConfigError(file, key, f"a list of 2 numbers [x, y] in m, got {value!r}")
-    return (_number(value[0], file, f"{key}[0]"), _number(value[1], file, f"{key}[1]"))
+    return (check_number(value[0], file, f"{key}[0]"), check_number(value[1], file, f"{key}[1]"))
 
 
 def _task(entry: Any, index: int, file: Path) -> FootTask:
@@ -93,9 +87,9 @@ def _task(entry: Any, index: int, file: Path) -> FootTask:
     if foot not in FOOT_INDEX:
         raise ConfigError(file, f"{key}.foot", f"one of {list(LEG_NAMES)}, got {foot!r}")
     body = check_mapping(entry.get("body", {}), file, f"{key}.body", {"x", "y", "yaw_deg"})
-    body_x = _number(body.get("x", terrain.start_x), file, f"{key}.body.x")
-    body_y = _number(body.get("y", terrain.start_y), file, f"{key}.body.y")
-    yaw = _number(body.get("yaw_deg", terrain.start_yaw_deg), file, f"{key}.body.yaw_deg")
+    body_x = check_number(body.get("x", terrain.start_x), file, f"{key}.body.x")
+    body_y = check_number(body.get("y", terrain.start_y), file, f"{key}.body.y")
+    yaw = check_number(body.get("yaw_deg", terrain.start_yaw_deg), file, f"{key}.body.yaw_deg")
     stance = check_mapping(entry.get("stance", {}), file, f"{key}.stance", set(LEG_NAMES))
     offsets = np.zeros((4, 2))
     for leg, value in stance.items():
@@ -117,7 +111,7 @@ def _task(entry: Any, index: int, file: Path) -> FootTask:
 def _numbers(value: Any, count: int, file: Path, key: str, unit: str) -> list[float]:
     if not isinstance(value, list) or len(value) != count:
         raise ConfigError(file, key, f"a list of {count} numbers ({unit}), got {value!r}")
-    return [_number(v, file, f"{key}[{i}]") for i, v in enumerate(value)]
+    return [check_number(v, file, f"{key}[{i}]") for i, v in enumerate(value)]
 
 
 def _posture(value: Any, file: Path, key: str) -> tuple[np.ndarray, np.ndarray | None]:
