@@ -24,6 +24,8 @@ import numpy as np
 import yaml
 
 from quadclimb import __version__
+from quadclimb.resources import repo_relative as display_path
+from quadclimb.schema import ConfigError, read_data_file
 
 SCHEMA_VERSION = 1
 
@@ -70,18 +72,6 @@ def provenance(
     }
     block.update(extra)
     return block
-
-
-def display_path(path: str | Path) -> str:
-    """Paths inside the repository are recorded relative to it, so artifacts do not name one
-    machine's checkout."""
-    from quadclimb.robot import PACKAGE_ROOT
-
-    resolved = Path(path).resolve()
-    try:
-        return str(resolved.relative_to(PACKAGE_ROOT))
-    except ValueError:
-        return str(resolved)
 
 
 def _current_umask() -> int:
@@ -168,28 +158,13 @@ def write_artifact(path: str | Path, kind: str, payload: Mapping[str, Any], prov
 
 
 def read_artifact(path: str | Path, kind: str) -> dict[str, Any]:
-    """Read an artifact written by `write_artifact`, checking that it parses, is a mapping, and
-    has this schema version and kind."""
+    """Read an artifact written by `write_artifact`, checking that it parses (`schema`'s reader:
+    no duplicate keys, no YAML tags), is a mapping, and has this schema version and kind."""
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ArtifactError(path, "<file>", "an existing file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ArtifactError(path, "<file>", f"a readable UTF-8 text file ({type(exc).__name__})") from None
-    try:
-        if path.suffix in (".yaml", ".yml"):
-            document = yaml.safe_load(text)
-        else:
-            document = json.loads(text)
-    except (yaml.YAMLError, json.JSONDecodeError) as exc:
-        where = ""
-        mark = getattr(exc, "problem_mark", None)
-        if mark is not None:
-            where = f" (line {mark.line + 1})"
-        elif isinstance(exc, json.JSONDecodeError):
-            where = f" (line {exc.lineno})"
-        raise ArtifactError(path, "<file>", f"valid {'YAML' if path.suffix in ('.yaml', '.yml') else 'JSON'}{where}") from None
+        document = read_data_file(path)
+    except ConfigError as error:
+        raise ArtifactError(error.file, error.key, error.expected) from None
     if not isinstance(document, dict):
         raise ArtifactError(path, "<top level>", "a mapping")
     version = document.get("schema_version")

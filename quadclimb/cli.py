@@ -11,7 +11,7 @@ from typing import Annotated, Iterator, Optional
 import typer
 
 from quadclimb.artifacts import ArtifactError
-from quadclimb.config import ConfigError
+from quadclimb.schema import ConfigError
 from quadclimb.robot import PACKAGE_ROOT
 
 app = typer.Typer(
@@ -71,7 +71,7 @@ def show(
     height: Annotated[int, typer.Option(help="Image height in pixels.", min=64, max=4096)] = 480,
 ) -> None:
     """Render a terrain with the robot standing at its start pose (headless TinyRenderer)."""
-    from quadclimb.views import render_start_pose
+    from quadclimb.media import render_start_pose
 
     with bad_input_exits():
         written = render_start_pose(obstacle, out, width=width, height=height)
@@ -144,7 +144,8 @@ def train_lowlevel(
     pitch_weight: Annotated[Optional[float], typer.Option(help="Override the initial file's pitch term (DESIGN.md deviation; 0 = paper).", min=0.0)] = None,
 ) -> None:
     """PEGASUS policy search over the 20 low-level parameters (paper section III-A)."""
-    from quadclimb.policy_search import SearchSettings, TrainingRun, train
+    from quadclimb.lowlevel.policy_search import SearchSettings
+    from quadclimb.lowlevel.training import TrainingRun, train
 
     settings = SearchSettings(iterations=iterations, coords_per_iteration=coords)
     run = TrainingRun(out)
@@ -182,7 +183,8 @@ def eval_lowlevel(
     """Success rate and mean reward of a parameter file on a task set."""
     from quadclimb.lowlevel.params import ControllerParams, load_params
     from quadclimb.lowlevel.tasks import load_tasks
-    from quadclimb.policy_search import evaluate_params, make_executor
+    from quadclimb.lowlevel.training import evaluate_params
+    from quadclimb.parallel import make_executor
 
     with bad_input_exits():
         task_list = load_tasks(tasks)
@@ -332,7 +334,7 @@ def bench_suite(
     from quadclimb.experiments.report import write_report
     from quadclimb.experiments.runner import SuiteRun
     from quadclimb.experiments.suites import load_suite
-    from quadclimb.policy_search import make_executor
+    from quadclimb.parallel import make_executor
 
     with bad_input_exits():
         spec = load_suite(suite)
@@ -362,7 +364,8 @@ def replay(
     height: Annotated[int, typer.Option(help="Video height in pixels.", min=64, max=1080)] = 300,
 ) -> None:
     """Execute a plan's servo trajectory open-loop in a fresh simulator (paper footnote 11)."""
-    from quadclimb.highlevel.replay import MediaDependencyError, format_report, replay_plan_file
+    from quadclimb.highlevel.replay import format_report, replay_plan_file
+    from quadclimb.media import MediaDependencyError
 
     with bad_input_exits():
         try:

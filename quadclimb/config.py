@@ -1,24 +1,20 @@
 """Typed terrain configs: loading, validation, lookup of shipped obstacles, writing.
 
 A terrain file (`configs/obstacles/*.yaml`, format in DESIGN.md "Terrain files") is read with
-`yaml.safe_load` only, validated once, and turned into a frozen `TerrainConfig`; nothing mutates
-it afterwards (its numpy arrays are read-only). Every problem raises `ConfigError`, whose `str()`
-is one line `"<file>: <key.path>: expected <what>"` that the CLI prints before exiting with code 2.
-
-Key paths use dots for mapping keys and `[i]` for list items (`boxes[1].size[2]`). Problems with
-the file as a whole use the pseudo keys `<file>` (cannot be read) and `<root>` (empty, or not a
-mapping); YAML syntax errors use `line L, column C`.
+`schema.parse_yaml` (plain data only: no tags, no duplicate keys), validated once, and turned into
+a frozen `TerrainConfig`; nothing mutates it afterwards (its numpy arrays are read-only). Every
+problem raises `schema.ConfigError`, one line `"<file>: <key.path>: expected <what>"` that the CLI
+prints before exiting with code 2.
 
 All lengths are metres, angles in degrees only where the key says so (`yaw_deg`).
 """
 
 from __future__ import annotations
 
-import difflib
 import hashlib
 import math
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -26,10 +22,13 @@ from typing import Any
 import numpy as np
 import yaml
 
-from quadclimb.robot import NOMINAL_FOOT_X, NOMINAL_FOOT_Y, PACKAGE_ROOT
-from quadclimb.terrain import Terrain  # terrain.py imports config for type hints only
+from quadclimb.artifacts import atomic_write_text
+from quadclimb.resources import obstacles_dir
+from quadclimb.robot import NOMINAL_FOOT_X, NOMINAL_FOOT_Y, body_to_world_xy
+from quadclimb.schema import Checker, ConfigError, describe, join_key, parse_yaml
+from quadclimb.terrain import Box, Terrain
 
-OBSTACLES_DIR = PACKAGE_ROOT / "configs" / "obstacles"
+OBSTACLES_DIR = obstacles_dir()
 GROUND_TOLERANCE = 1e-9  # m: a box bottom this far below z = 0 still counts as on the ground
 
 _TOP_KEYS = ("name", "description", "start", "goal", "friction", "boxes")
@@ -38,123 +37,8 @@ _GOAL_KEYS = ("x",)
 _BOX_KEYS = ("name", "center", "size", "yaw_deg")
 
 
-class ConfigError(Exception):
-    """A config file (or in-memory config) that cannot be used.
-
-    Attributes:
-        file: the file as the user named it (or a source label such as "<dict>").
-        key: the key path of the offending value, e.g. "boxes[0].size[2]".
-        expected: what was expected there, ending with what was found where that helps.
-    """
-
-    def __init__(self, file: str | os.PathLike, key: str, expected: str) -> None:
-        # One line, always: the CLI prints str(err) as its whole error message.
-        self.file = _one_line(str(file))
-        self.key = _one_line(key)
-        self.expected = _one_line(expected)
-        super().__init__(f"{self.file}: {self.key}: expected {self.expected}")
-
-
-def read_yaml_file(file: Path) -> Any:
-    """The parsed content of a small YAML file (task list, suite), `yaml.safe_load` only; a
-    missing file or a syntax error is one ConfigError line."""
-    try:
-        return yaml.safe_load(Path(file).read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ConfigError(file, "<file>", "an existing file") from None
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        line = f" (line {mark.line + 1})" if mark is not None else ""
-        raise ConfigError(file, "<file>", f"valid YAML{line}") from None
-
-
-def check_number(value: Any, file: str | os.PathLike, key: str, low: float | None = None, high: float | None = None) -> float:
-    """`value` as a finite float (bools refused), optionally within [low, high], else one
-    ConfigError line."""
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise ConfigError(file, key, f"a finite number, got {value!r}")
-    if (low is not None and value < low) or (high is not None and value > high):
-        raise ConfigError(file, key, f"a number in [{low}, {high}], got {value!r}")
-    return float(value)
-
-
-def check_mapping(value: Any, file: str | os.PathLike, key: str, allowed: set[str]) -> dict[str, Any]:
-    """`value` as a mapping whose keys are all in `allowed`, else one ConfigError line (for the
-    small YAML files other than terrains: task lists, suites)."""
-    if not isinstance(value, dict):
-        raise ConfigError(file, key, f"a mapping, got {type(value).__name__}")
-    unknown = sorted(set(value) - allowed)
-    if unknown:
-        raise ConfigError(file, f"{key}.{unknown[0]}", f"one of {sorted(allowed)} (unknown key)")
-    return value
-
-
-def _one_line(text: str) -> str:
-    return " ".join(text.split())
-
-
 # --------------------------------------------------------------------------------------------
 # Typed configs
-
-
-def _frozen_vector(value: Any, n: int = 3) -> np.ndarray:
-    arr = np.array(value, dtype=float).reshape(-1)
-    if arr.shape != (n,):
-        raise ValueError(f"expected {n} numbers, got shape {np.shape(value)}")
-    arr.setflags(write=False)
-    return arr
-
-
-@dataclass(frozen=True, eq=False)
-class Box:
-    """One rectangular terrain box.
-
-    `center` (3,) m in the world frame; `size` (3,) m full extents along the box's own x, y, z;
-    `yaw_deg` its rotation about world z (its top stays horizontal). Arrays are read-only copies.
-    """
-
-    name: str
-    center: np.ndarray  # (3,) m
-    size: np.ndarray  # (3,) m
-    yaw_deg: float = 0.0
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "center", _frozen_vector(self.center))
-        object.__setattr__(self, "size", _frozen_vector(self.size))
-        object.__setattr__(self, "yaw_deg", float(self.yaw_deg))
-
-    @property
-    def yaw_rad(self) -> float:
-        return math.radians(self.yaw_deg)
-
-    @property
-    def top(self) -> float:
-        """Height of the top face, m."""
-        return float(self.center[2] + 0.5 * self.size[2])
-
-    @property
-    def bottom(self) -> float:
-        """Height of the bottom face, m."""
-        return float(self.center[2] - 0.5 * self.size[2])
-
-    def to_dict(self) -> dict[str, Any]:
-        return {
-            "name": self.name,
-            "center": [float(v) for v in self.center],
-            "size": [float(v) for v in self.size],
-            "yaw_deg": self.yaw_deg,
-        }
-
-    def _key(self) -> tuple:
-        return (self.name, tuple(self.center.tolist()), tuple(self.size.tolist()), self.yaw_deg)
-
-    def __eq__(self, other: object) -> bool:
-        if not isinstance(other, Box):
-            return NotImplemented
-        return self._key() == other._key()
-
-    def __hash__(self) -> int:
-        return hash(self._key())
 
 
 @dataclass(frozen=True)
@@ -176,10 +60,6 @@ class TerrainConfig:
     boxes: tuple[Box, ...]
     path: Path | None
     sha256: str
-
-    @property
-    def start_yaw_rad(self) -> float:
-        return math.radians(self.start_yaw_deg)
 
     def start_feet_xy(self) -> np.ndarray:
         """(4, 2) m: the nominal feet (LF, RF, LR, RR) on the ground at the start pose."""
@@ -207,96 +87,11 @@ def nominal_feet_xy(x: float, y: float, yaw_deg: float) -> np.ndarray:
             [-NOMINAL_FOOT_X, -NOMINAL_FOOT_Y],
         ]
     )
-    c, s = math.cos(math.radians(yaw_deg)), math.sin(math.radians(yaw_deg))
-    return body @ np.array([[c, s], [-s, c]]) + np.array([x, y])
+    return body_to_world_xy(body, (x, y), math.radians(yaw_deg))
 
 
 # --------------------------------------------------------------------------------------------
 # Validation of plain data (what safe_load returns, or a dict a generator built)
-
-
-def _describe(value: Any) -> str:
-    if isinstance(value, (bool, np.bool_)):
-        return f"bool {bool(value)}"
-    if value is None:
-        return "nothing (null)"
-    if isinstance(value, str):
-        return f"string {value!r}"
-    if isinstance(value, Mapping):
-        return "a mapping"
-    if isinstance(value, (list, tuple, np.ndarray)):
-        return f"a list of {len(value)}"
-    return f"{type(value).__name__} {value!r}"
-
-
-class _Checker:
-    """Validation helpers that know the source name for their error messages."""
-
-    def __init__(self, source: str) -> None:
-        self.source = source
-
-    def fail(self, key: str, expected: str) -> ConfigError:
-        return ConfigError(self.source, key or "<root>", expected)
-
-    def mapping(self, value: Any, key: str, allowed: Sequence[str], what: str) -> Mapping:
-        if not isinstance(value, Mapping):
-            raise self.fail(key, f"{what}, got {_describe(value)}")
-        for k in value:
-            if not isinstance(k, str):
-                raise self.fail(_join(key, repr(k)), f"a string key (one of {', '.join(allowed)})")
-            if k not in allowed:
-                hint = difflib.get_close_matches(k, allowed, n=1)
-                near = f"; did you mean {hint[0]!r}?" if hint else ""
-                raise self.fail(
-                    _join(key, k),
-                    f"one of the keys {', '.join(allowed)}, got unknown key {k!r}{near}",
-                )
-        return value
-
-    def number(self, value: Any, key: str, *, positive: bool = False) -> float:
-        what = "a positive finite number" if positive else "a finite number"
-        # bool is an int subclass in Python and YAML 1.1 reads yes/no/on/off as bools: refuse.
-        is_number = isinstance(value, (int, float, np.integer, np.floating))
-        if isinstance(value, (bool, np.bool_)) or not is_number:
-            hint = ""
-            if isinstance(value, str):
-                try:
-                    float(value)
-                    # YAML 1.1 needs a dot in a float: 1e-3 is a string, 1.0e-3 a number.
-                    hint = " (write it with a dot, e.g. 1.0e-3: YAML reads 1e-3 as a string)"
-                except ValueError:
-                    pass
-            raise self.fail(key, f"{what}, got {_describe(value)}{hint}")
-        x = float(value)
-        if not math.isfinite(x):
-            raise self.fail(key, f"{what}, got {x}")
-        if positive and x <= 0.0:
-            raise self.fail(key, f"{what}, got {x:g}")
-        return x
-
-    def vector(self, value: Any, key: str, *, positive: bool = False, n: int = 3) -> np.ndarray:
-        what = f"a list of {n} {'positive ' if positive else ''}numbers [x, y, z] in m"
-        if isinstance(value, np.ndarray):
-            value = value.tolist()
-        if not isinstance(value, (list, tuple)):
-            raise self.fail(key, f"{what}, got {_describe(value)}")
-        if len(value) != n:
-            raise self.fail(key, f"{what}, got a list of {len(value)}")
-        items = [self.number(v, f"{key}[{i}]", positive=positive) for i, v in enumerate(value)]
-        return np.array(items)
-
-    def string(self, value: Any, key: str, *, nonempty: bool) -> str:
-        what = "a non-empty string" if nonempty else "a string"
-        if not isinstance(value, str):
-            quote = " (quote it)" if isinstance(value, (bool, int, float)) else ""
-            raise self.fail(key, f"{what}, got {_describe(value)}{quote}")
-        if nonempty and not value.strip():
-            raise self.fail(key, f"{what}, got {value!r}")
-        return value
-
-
-def _join(prefix: str, key: str) -> str:
-    return f"{prefix}.{key}" if prefix else key
 
 
 _WHAT_TOP = "a YAML mapping with the keys name, start, goal, boxes"
@@ -308,15 +103,15 @@ _WHAT_CENTER = "a list of 3 numbers [x, y, z] in m"
 _WHAT_SIZE = "a list of 3 positive numbers [x, y, z] in m"
 
 
-def _required(chk: _Checker, data: Mapping, key: str, path: str, what: str) -> Any:
+def _required(chk: Checker, data: Mapping, key: str, path: str, what: str) -> Any:
     if key not in data:
-        raise chk.fail(_join(path, key), f"{what} (required key missing)")
+        raise chk.fail(join_key(path, key), f"{what} (required key missing)")
     return data[key]
 
 
 def _validate(data: Any, source: str) -> dict[str, Any]:
     """Check plain data against the terrain schema; return it normalised (floats, defaults)."""
-    chk = _Checker(source)
+    chk = Checker(source)
     if data is None:
         raise chk.fail("<root>", f"{_WHAT_TOP} (the file is empty)")
     top = chk.mapping(data, "", _TOP_KEYS, _WHAT_TOP)
@@ -336,7 +131,7 @@ def _validate(data: Any, source: str) -> dict[str, Any]:
 
     raw_boxes = _required(chk, top, "boxes", "", _WHAT_BOXES)
     if not isinstance(raw_boxes, (list, tuple)):
-        raise chk.fail("boxes", f"{_WHAT_BOXES}, got {_describe(raw_boxes)}")
+        raise chk.fail("boxes", f"{_WHAT_BOXES}, got {describe(raw_boxes)}")
     boxes = []
     for i, raw in enumerate(raw_boxes):
         key = f"boxes[{i}]"
@@ -386,7 +181,7 @@ _FOOT_NAMES = ("LF", "RF", "LR", "RR")
 
 
 def _check_start_clear(
-    chk: _Checker, x: float, y: float, yaw_deg: float, boxes: list[dict[str, Any]]
+    chk: Checker, x: float, y: float, yaw_deg: float, boxes: list[dict[str, Any]]
 ) -> None:
     # The robot is placed at its nominal stance on the ground at the start: its body centre and its
     # four feet must all be outside every box footprint, or the sim would build it inside a box.
@@ -402,65 +197,6 @@ def _check_start_clear(
             f"a start pose whose body centre and nominal feet lie outside every box footprint; "
             f"the {labels[j]} at ({px:.4g}, {py:.4g}) is inside boxes[{k}] {boxes[k]['name']!r}",
         )
-
-
-def _check_duplicate_keys(text: str, source: str) -> None:
-    # safe_load silently keeps the last of two equal keys; a copy-pasted "boxes:" would drop boxes.
-    # Composing builds nodes only (no objects), so this stays as safe as safe_load.
-    root = yaml.compose(text, Loader=yaml.SafeLoader)
-
-    def walk(node: yaml.Node, path: str) -> None:
-        if isinstance(node, yaml.MappingNode):
-            seen: set[str] = set()
-            for knode, vnode in node.value:
-                k = str(knode.value)
-                if knode.tag == "tag:yaml.org,2002:merge":
-                    continue
-                if k in seen:
-                    raise ConfigError(
-                        source,
-                        _join(path, k),
-                        f"each key once per mapping, got {k!r} again on line "
-                        f"{knode.start_mark.line + 1}",
-                    )
-                seen.add(k)
-                walk(vnode, _join(path, k))
-        elif isinstance(node, yaml.SequenceNode):
-            for i, item in enumerate(node.value):
-                walk(item, f"{path}[{i}]")
-
-    if root is not None:
-        walk(root, "")
-
-
-def _parse_yaml(text: str, source: str) -> Any:
-    try:
-        data = yaml.safe_load(text)
-    except yaml.constructor.ConstructorError as e:
-        # e.g. !!python/object/apply:os.system: safe_load refuses to build Python objects.
-        mark = e.problem_mark
-        where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else "<root>"
-        found = e.problem or "an unknown tag"
-        if "tag" in found:
-            found = "the " + found[found.find("tag") :]
-        raise ConfigError(
-            source,
-            where,
-            "plain YAML data (numbers, strings, lists, mappings; read with yaml.safe_load), "
-            f"got {found}",
-        ) from None
-    except yaml.MarkedYAMLError as e:
-        mark = e.problem_mark or e.context_mark
-        where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else "<root>"
-        detail = e.problem or "a well-formed document"
-        if e.context:
-            started = f" on line {e.context_mark.line + 1}" if e.context_mark else ""
-            detail += f" ({e.context}{started})"
-        raise ConfigError(source, where, f"valid YAML syntax: {detail}") from None
-    except yaml.YAMLError as e:
-        raise ConfigError(source, "<root>", f"valid YAML ({e})") from None
-    _check_duplicate_keys(text, source)
-    return data
 
 
 def _boxes_from(normalised: dict[str, Any]) -> tuple[Box, ...]:
@@ -503,7 +239,7 @@ def load_terrain(path: str | os.PathLike) -> TerrainConfig:
     except UnicodeDecodeError as e:
         expected = f"UTF-8 text (undecodable byte at offset {e.start})"
         raise ConfigError(source, "<file>", expected) from None
-    normalised = _validate(_parse_yaml(text, source), source)
+    normalised = _validate(parse_yaml(text, source), source)
     return _config_from_normalised(normalised, p.resolve(), hashlib.sha256(raw).hexdigest())
 
 
@@ -528,8 +264,6 @@ def dump_terrain(
     else:
         cfg = terrain_config_from_dict(cfg_or_dict)
     text = _canonical_yaml(cfg.to_dict())
-    from quadclimb.artifacts import atomic_write_text  # artifacts imports nothing from here at load
-
     target = Path(path).expanduser()
     atomic_write_text(target, text)
     return load_terrain(target)

@@ -18,8 +18,10 @@ from pathlib import Path
 
 import numpy as np
 
-PACKAGE_ROOT = Path(__file__).resolve().parent.parent
-DEFAULT_URDF = PACKAGE_ROOT / "urdf" / "quadclimb.urdf"
+from quadclimb.resources import data_root, urdf_path
+
+PACKAGE_ROOT = data_root()  # the folder holding configs/ and urdf/, in a checkout or a wheel
+DEFAULT_URDF = urdf_path()
 
 LEG_NAMES = ("lf", "rf", "lr", "rr")
 JOINT_KINDS = ("hip_yaw", "hip_pitch", "knee")
@@ -27,6 +29,15 @@ FOOT_INDEX = {name: i for i, name in enumerate(LEG_NAMES)}
 CRAWL_ORDER = (0, 3, 1, 2)  # LF, RR, RF, LR (paper footnote 5)
 N_JOINTS = 12
 N_STATE = 18
+
+
+def body_to_world_xy(xy_body: np.ndarray, origin_xy: np.ndarray, yaw: float) -> np.ndarray:
+    """(N, 2) world xy of points given in a frame at `origin_xy` (2,) turned by `yaw` rad about z.
+    Evaluated as origin + c x - s y, left to right, the arithmetic the planner's placements
+    always used (plans are compared bit for bit)."""
+    xy = np.atleast_2d(np.asarray(xy_body, dtype=float))
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.column_stack([origin_xy[0] + c * xy[:, 0] - s * xy[:, 1], origin_xy[1] + s * xy[:, 0] + c * xy[:, 1]])
 
 
 def rpy_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:

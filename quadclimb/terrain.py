@@ -13,17 +13,82 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from dataclasses import dataclass
+from typing import Any, Protocol
 
 import numpy as np
-
-if TYPE_CHECKING:  # config imports terrain at runtime (start-pose check), not the reverse
-    from quadclimb.config import Box, TerrainConfig
 
 
 # m: footprints are closed and grown by this much, so a point exactly on a box edge counts as on
 # the box even when the edge coordinate does not survive floating-point rounding (0.40 - 0.25).
 FOOTPRINT_TOLERANCE = 1e-12
+
+
+def _frozen_vector(value: Any, n: int = 3) -> np.ndarray:
+    arr = np.array(value, dtype=float).reshape(-1)
+    if arr.shape != (n,):
+        raise ValueError(f"expected {n} numbers, got shape {np.shape(value)}")
+    arr.setflags(write=False)
+    return arr
+
+
+@dataclass(frozen=True, eq=False)
+class Box:
+    """One rectangular terrain box.
+
+    `center` (3,) m in the world frame; `size` (3,) m full extents along the box's own x, y, z;
+    `yaw_deg` its rotation about world z (its top stays horizontal). Arrays are read-only copies.
+    """
+
+    name: str
+    center: np.ndarray  # (3,) m
+    size: np.ndarray  # (3,) m
+    yaw_deg: float = 0.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "center", _frozen_vector(self.center))
+        object.__setattr__(self, "size", _frozen_vector(self.size))
+        object.__setattr__(self, "yaw_deg", float(self.yaw_deg))
+
+    @property
+    def yaw_rad(self) -> float:
+        return math.radians(self.yaw_deg)
+
+    @property
+    def top(self) -> float:
+        """Height of the top face, m."""
+        return float(self.center[2] + 0.5 * self.size[2])
+
+    @property
+    def bottom(self) -> float:
+        """Height of the bottom face, m."""
+        return float(self.center[2] - 0.5 * self.size[2])
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "name": self.name,
+            "center": [float(v) for v in self.center],
+            "size": [float(v) for v in self.size],
+            "yaw_deg": self.yaw_deg,
+        }
+
+    def _key(self) -> tuple:
+        return (self.name, tuple(self.center.tolist()), tuple(self.size.tolist()), self.yaw_deg)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Box):
+            return NotImplemented
+        return self._key() == other._key()
+
+    def __hash__(self) -> int:
+        return hash(self._key())
+
+
+class HasBoxes(Protocol):
+    """Anything with a `boxes` sequence (a `config.TerrainConfig`), so this module needs no
+    import from the config layer above it."""
+
+    boxes: Sequence[Box]
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
@@ -75,7 +140,7 @@ class Terrain:
         self._block_t = np.ascontiguousarray(block.T)
 
     @classmethod
-    def from_config(cls, cfg: TerrainConfig) -> Terrain:
+    def from_config(cls, cfg: HasBoxes) -> Terrain:
         return cls(cfg.boxes)
 
     def __repr__(self) -> str:

@@ -18,7 +18,7 @@ import time
 from pathlib import Path
 
 from quadclimb.config import shipped_obstacles
-from quadclimb.views import render_start_pose
+from quadclimb.media import render_start_pose
 
 
 def run(args: list[str]) -> int:

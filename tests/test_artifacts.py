@@ -186,10 +186,12 @@ def test_wrong_kind(tmp_path: Path) -> None:
 @pytest.mark.parametrize(
     "name, text, key, expected",
     [
-        ("truncated.json", '{"schema_version": 1, "kind": "plan", "provenance": {', "<file>", "valid JSON (line 1)"),
-        ("garbage.json", "not json at all\n", "<file>", "valid JSON"),
-        ("syntax.yaml", "schema_version: 1\nkind: [plan\n", "<file>", "valid YAML (line 3)"),
-        ("tag.yaml", "schema_version: 1\nkind: !!python/object/apply:os.system ['touch PWNED']\n", "<file>", "valid YAML"),
+        ("truncated.json", '{"schema_version": 1, "kind": "plan", "provenance": {', "line 1, column 54", "valid JSON"),
+        ("garbage.json", "not json at all\n", "line 1, column 1", "valid JSON"),
+        ("syntax.yaml", "schema_version: 1\nkind: [plan\n", "line 3, column 1", "valid YAML syntax"),
+        ("tag.yaml", "schema_version: 1\nkind: !!python/object/apply:os.system ['touch PWNED']\n", "line 2, column 7", "no tags"),
+        ("duplicate.yaml", "schema_version: 1\nkind: plan\nkind: plan\n", "kind", "each key once per mapping, got 'kind' again on line 3"),
+        ("duplicate.json", '{"schema_version": 1, "kind": "plan", "kind": "plan"}', "kind", "each key once per object"),
         ("list.yaml", "- 1\n- 2\n", "<top level>", "a mapping"),
         ("empty.yaml", "", "<top level>", "a mapping"),
         ("no_provenance.yaml", "schema_version: 1\nkind: plan\n", "provenance", "a mapping"),

@@ -10,10 +10,11 @@ import pytest
 from quadclimb.config import load_terrain, resolve_obstacle
 from quadclimb.kinematics import get_kinematics, support_jacobian
 from quadclimb.lowlevel.controller import FootController
-from quadclimb.lowlevel.move import MoveLimits, WorldPool, run_task_move, vertical_face_distance
+from quadclimb.lowlevel.move import MoveLimits, vertical_face_distance
+from quadclimb.lowlevel.rollout import WorldPool, run_task_move
 from quadclimb.lowlevel.params import DEFAULT_INITIAL, ControllerParams
 from quadclimb.lowlevel.tasks import FootTask
-from quadclimb.policy_search import make_scenarios
+from quadclimb.scenarios import make_scenarios
 from quadclimb.sim import World
 from quadclimb.terrain import Terrain
 
@@ -42,7 +43,7 @@ def pool():
 def test_flat_move_keeps_support_feet_within_3mm(pool):
     world = pool.start(task("flat", 0, (0.03, 0.0)), NOISE_FREE)
     start = world.foot_positions()
-    outcome = run_task_move(task("flat", 0, (0.03, 0.0)), DEFAULT_INITIAL, NOISE_FREE, pool=pool)
+    outcome = run_task_move(pool, task("flat", 0, (0.03, 0.0)), DEFAULT_INITIAL, NOISE_FREE)
     assert outcome.reached, outcome.status
     assert outcome.final_foot_error < MoveLimits().goal_tolerance
     end = world.foot_positions()
@@ -66,7 +67,7 @@ def test_front_foot_steps_onto_4cm_box_without_touching_its_face(pool):
         if 1 in contacts.foot_obstacles[0] and lf[2] < 0.04 + world.robot.foot_radius - 1e-3:
             seen["foot_on_face"] = True
 
-    outcome = run_task_move(t, DEFAULT_INITIAL, NOISE_FREE, pool=pool, on_control_step=watch)
+    outcome = run_task_move(pool, t, DEFAULT_INITIAL, NOISE_FREE, on_control_step=watch)
     assert outcome.reached, outcome.status
     world = pool.world(t.obstacle)
     lf = world.foot_positions()[0]
@@ -79,12 +80,12 @@ def test_same_seed_same_trajectory_and_different_seed_differs(pool):
     t = task("step2_6cm", 1, (0.05, 0.0), body_x=0.0)
     noisy = make_scenarios(5, 2)[1]
     assert noisy.servo_noise_std > 0
-    a = run_task_move(t, DEFAULT_INITIAL, noisy, pool=pool)
-    b = run_task_move(t, DEFAULT_INITIAL, noisy, pool=pool)
+    a = run_task_move(pool, t, DEFAULT_INITIAL, noisy)
+    b = run_task_move(pool, t, DEFAULT_INITIAL, noisy)
     assert np.array_equal(a.targets, b.targets)
     assert a.reward == b.reward
     other = make_scenarios(6, 2)[1]
-    c = run_task_move(t, DEFAULT_INITIAL, other, pool=pool)
+    c = run_task_move(pool, t, DEFAULT_INITIAL, other)
     assert not (c.targets.shape == a.targets.shape and np.array_equal(c.targets, a.targets))
 
 
@@ -113,7 +114,7 @@ def test_direction_keeps_support_feet_still_to_first_order():
 def test_move_failure_kinds_are_reported(pool):
     # A goal 25 cm away is beyond the leg's reach: the move cannot be reached in time or fails.
     t = task("flat", 0, (0.25, 0.0))
-    outcome = run_task_move(t, DEFAULT_INITIAL, NOISE_FREE, pool=pool, limits=MoveLimits(max_duration=1.0))
+    outcome = run_task_move(pool, t, DEFAULT_INITIAL, NOISE_FREE, limits=MoveLimits(max_duration=1.0))
     assert outcome.status != "reached"
     assert outcome.reward.parts["failure"] < 0
     assert outcome.reward.total == pytest.approx(sum(outcome.reward.parts.values()))
@@ -139,6 +140,6 @@ def test_params_with_pitch_term_reduce_body_pitch(pool):
     for weight in (0.0, 90.0):
         params = ControllerParams.from_vector(DEFAULT_INITIAL.to_vector(), pitch_weight=weight)
         trace = []
-        run_task_move(t, params, NOISE_FREE, pool=pool, on_control_step=lambda w: trace.append(abs(w.omega()[4])))
+        run_task_move(pool, t, params, NOISE_FREE, on_control_step=lambda w: trace.append(abs(w.omega()[4])))
         pitches[weight] = max(trace)
     assert pitches[90.0] < pitches[0.0]

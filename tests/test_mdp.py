@@ -7,14 +7,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from quadclimb.config import ConfigError, load_terrain, resolve_obstacle
+from quadclimb.config import load_terrain, resolve_obstacle
+from quadclimb.schema import ConfigError
 from quadclimb.highlevel.commands import ACTION_GRIDS, planner_settings
 from quadclimb.highlevel.features import FEATURE_NAMES
 from quadclimb.highlevel.labels import load_hand_labels, progress_heuristic, suboptimal_actions
 from quadclimb.highlevel.mdp import FootstepMDP, PlannerSettings
 from quadclimb.highlevel.planner import plan_footsteps
 from quadclimb.lowlevel.params import DEFAULT_INITIAL
-from quadclimb.policy_search import ProcessExecutor, SerialExecutor
+from quadclimb.parallel import ProcessExecutor, SerialExecutor
 from quadclimb.robot import CRAWL_ORDER
 
 PARAMS = DEFAULT_INITIAL

@@ -10,7 +10,7 @@ import pytest
 import yaml
 
 from quadclimb.artifacts import ArtifactError
-from quadclimb.config import ConfigError
+from quadclimb.schema import ConfigError
 from quadclimb.lowlevel.params import (
     DEFAULT_INITIAL,
     PARAM_NAMES,

@@ -11,16 +11,10 @@ import pytest
 from quadclimb.artifacts import ArtifactError
 from quadclimb.lowlevel.params import DEFAULT_INITIAL, read_params_artifact, save_params
 from quadclimb.lowlevel.tasks import load_tasks
-from quadclimb.policy_search import (
-    Coordinates,
-    ProcessExecutor,
-    SearchSettings,
-    SerialExecutor,
-    TrainingRun,
-    hill_climb,
-    make_scenarios,
-    train,
-)
+from quadclimb.lowlevel.policy_search import Coordinates, SearchSettings, hill_climb
+from quadclimb.lowlevel.training import TrainingRun, train
+from quadclimb.parallel import ProcessExecutor, SerialExecutor
+from quadclimb.scenarios import make_scenarios
 
 TINY_TASKS = """\
 schema_version: 1

@@ -18,7 +18,10 @@ import pytest
 
 from quadclimb.artifacts import ArtifactError, atomic_save_npz, load_npz, provenance, sha256_file, write_artifact
 from quadclimb.config import dump_terrain, load_terrain, resolve_obstacle
+from quadclimb import media, success
+from quadclimb.highlevel import plan_io
 from quadclimb.highlevel import replay as rp
+from quadclimb.scenarios import NoiseModel
 from quadclimb.kinematics import get_kinematics
 from quadclimb.lowlevel.move import move_foot
 from quadclimb.lowlevel.params import DEFAULT_INITIAL
@@ -124,7 +127,7 @@ def plan_dir(tmp_path_factory, flat, planned):
 
 @pytest.fixture(scope="module")
 def plan(plan_dir):
-    return rp.load_plan(plan_dir / "plan.json")
+    return plan_io.load_plan(plan_dir / "plan.json")
 
 
 @pytest.fixture(scope="module")
@@ -189,7 +192,7 @@ def test_noise_changes_the_replay_and_is_deterministic_per_seed(plan, flat, clea
     assert np.array_equal(noisy.base_pos, again.base_pos) and np.array_equal(noisy.q, again.q)
     assert not np.array_equal(noisy.base_pos, clean.base_pos)
     assert not np.array_equal(noisy.base_pos, other.base_pos)
-    lo, hi = rp.NoiseModel().friction_range
+    lo, hi = NoiseModel().friction_range
     assert lo <= noisy.friction_scale <= hi and noisy.friction_scale != other.friction_scale
     dev = noisy.commands - np.clip(plan.arrays["q_target"], load_robot().lower, load_robot().upper)
     assert 0.5 * noisy.servo_noise_std < dev.std() < 1.5 * noisy.servo_noise_std
@@ -219,7 +222,7 @@ def test_mp4_needs_imageio_or_writes_a_file(plan, flat, tmp_path):
         import imageio.v3  # noqa: F401
         import imageio_ffmpeg  # noqa: F401
     except ImportError:
-        with pytest.raises(rp.MediaDependencyError, match="imageio-ffmpeg"):
+        with pytest.raises(media.MediaDependencyError, match="imageio-ffmpeg"):
             rp.save_replay_media(result, mp4=tmp_path / "climb.mp4")
         assert not (tmp_path / "climb.mp4").exists()
     else:
@@ -235,24 +238,24 @@ def test_mp4_needs_imageio_or_writes_a_file(plan, flat, tmp_path):
 def test_wrong_terrain_is_refused(plan, flat, tmp_path):
     other = dump_terrain({**flat.to_dict(), "friction": 0.7}, tmp_path / "flat.yaml")
     with pytest.raises(ArtifactError) as err:
-        rp.check_terrain(plan, other.path)
+        plan_io.check_terrain(plan, other.path)
     assert err.value.key == "sha256" and "'flat'" in str(err.value) and "\n" not in str(err.value)
     with pytest.raises(ArtifactError, match="refuses"):
         rp.replay(plan, other)
 
 
 def test_terrain_defaults_to_the_recorded_one_and_accepts_an_identical_copy(plan, flat, tmp_path):
-    assert rp.check_terrain(plan).sha256 == flat.sha256
+    assert plan_io.check_terrain(plan).sha256 == flat.sha256
     copy = tmp_path / "copy.yaml"
     shutil.copyfile(flat.path, copy)
-    assert rp.check_terrain(plan, copy).path == copy.resolve()
-    assert rp.check_terrain(plan, "flat").sha256 == flat.sha256  # a shipped name
+    assert plan_io.check_terrain(plan, copy).path == copy.resolve()
+    assert plan_io.check_terrain(plan, "flat").sha256 == flat.sha256  # a shipped name
 
 
 def test_missing_recorded_terrain_falls_back_to_the_shipped_name(plan_dir, tmp_path):
     plan_json = copy_plan(plan_dir, tmp_path)
     edit_plan(plan_json, lambda d: d["obstacle"].update(path="/nonexistent/flat.yaml"))
-    assert rp.check_terrain(rp.load_plan(plan_json)).name == "flat"
+    assert plan_io.check_terrain(plan_io.load_plan(plan_json)).name == "flat"
 
 
 # --------------------------------------------------------------------------------------------
@@ -314,18 +317,19 @@ CASES = {
     "missing obstacle hash": (lambda p: edit_plan(p, lambda d: d["obstacle"].pop("sha256")), "obstacle.sha256", "string"),
     "trajectory elsewhere": (lambda p: edit_plan(p, lambda d: d.update(trajectory="../trajectory.npz")), "trajectory", "file name"),
     "trajectory missing": (lambda p: (p.parent / "trajectory.npz").unlink(), "<file>", "no such file"),
-    "bad JSON": (lambda p: p.write_text(p.read_text()[:-20]), "<file>", "valid JSON"),
+    "bad JSON": (lambda p: p.write_text('{"schema_version": 1,\n "kind": '), "line 2, column 10", "valid JSON"),
+    "duplicate key": (lambda p: p.write_text(p.read_text().replace('"success":', '"success": false, "success":', 1)), "success", "once"),
 }  # fmt: skip
 
 
 @pytest.mark.parametrize("case", list(CASES))
 def test_bad_plan_is_rejected_with_one_line(case, plan_dir, tmp_path):
     plan_json = copy_plan(plan_dir, tmp_path)
-    rp.load_plan(plan_json)  # the untouched copy loads
+    plan_io.load_plan(plan_json)  # the untouched copy loads
     change, key, words = CASES[case]
     change(plan_json)
     with pytest.raises(ArtifactError) as err:
-        rp.load_plan(plan_json)
+        plan_io.load_plan(plan_json)
     assert err.value.key == key, str(err.value)
     assert words in str(err.value) and "\n" not in str(err.value)
 
@@ -334,7 +338,7 @@ def test_loaded_arrays_are_read_only(plan):
     with pytest.raises(ValueError):
         plan.arrays["q_target"][0, 0] = 0.0
     assert plan.sim_settings.steps_per_control == 4 and math.isclose(plan.sim_settings.timestep, 1 / 240)
-    assert "4 footsteps" in rp.check_plan_file(plan.plan_json)
+    assert "4 footsteps" in plan_io.check_plan_file(plan.plan_json)
 
 
 # --------------------------------------------------------------------------------------------
@@ -347,7 +351,7 @@ def _standing_past(goal_x: float = 0.3):
 
 
 def test_climb_failures_empty_on_success():
-    assert rp.climb_failures(*_standing_past()) == []
+    assert success.climb_failures(*_standing_past()) == []
 
 
 @pytest.mark.parametrize(
@@ -364,5 +368,5 @@ def test_climb_failures_empty_on_success():
 def test_climb_failures_names_each_failed_condition(change, expected):
     args = list(_standing_past())
     change(args)
-    reasons = rp.climb_failures(*args)
+    reasons = success.climb_failures(*args)
     assert len(reasons) == 1 and reasons[0].startswith(expected), reasons

@@ -17,9 +17,9 @@ from quadclimb.baselines.rrt import RRTProgress, RRTResult, RRTSettings, rrt_pla
 from quadclimb.config import dump_terrain, load_terrain, resolve_obstacle
 from quadclimb.highlevel.mdp import FootstepMDP
 from quadclimb.highlevel.plan_io import write_plan
-from quadclimb.highlevel.replay import load_plan
+from quadclimb.highlevel.plan_io import load_plan
 from quadclimb.lowlevel.params import load_params
-from quadclimb.policy_search import SerialExecutor
+from quadclimb.parallel import SerialExecutor
 from quadclimb.robot import CRAWL_ORDER
 from quadclimb.sim import SimSettings
 

@@ -10,12 +10,13 @@ from quadclimb.artifacts import read_artifact
 from quadclimb.config import resolve_obstacle
 from quadclimb.highlevel.features import FEATURE_NAMES
 from quadclimb.highlevel.labels import load_labels
-from quadclimb.highlevel.replay import check_terrain, load_plan, replay
+from quadclimb.highlevel.plan_io import check_terrain, load_plan
+from quadclimb.highlevel.replay import replay
 from quadclimb.highlevel.value import load_value, margins_for
-from quadclimb.lowlevel.move import WorldPool, run_task_move
+from quadclimb.lowlevel.rollout import WorldPool, run_task_move
 from quadclimb.lowlevel.params import read_params_artifact
 from quadclimb.lowlevel.tasks import FootTask
-from quadclimb.policy_search import make_scenarios
+from quadclimb.scenarios import make_scenarios
 from quadclimb.robot import PACKAGE_ROOT
 
 CONFIGS = PACKAGE_ROOT / "configs"
@@ -29,7 +30,7 @@ def test_shipped_lowlevel_parameters_load_with_their_recipe_and_step_up():
     task = FootTask("lf_up_4", resolve_obstacle("step4cm"), 0, (-0.005, 0.0), 0.0, np.zeros((4, 2)), (0.06, 0.0))
     pool = WorldPool()
     try:
-        outcome = run_task_move(task, params, make_scenarios(0, 1)[0], pool=pool)
+        outcome = run_task_move(pool, task, params, make_scenarios(0, 1)[0])
     finally:
         pool.close()
     assert outcome.reached, outcome.status

@@ -18,7 +18,7 @@ from quadclimb.cli import app
 from quadclimb.config import load_terrain, resolve_obstacle, terrain_config_from_dict
 from quadclimb.experiments.runner import SuiteRun, cell_dir
 from quadclimb.experiments.suites import angled_step_terrain, irregular_step_terrain, load_suite, step_terrain
-from quadclimb.policy_search import SerialExecutor
+from quadclimb.parallel import SerialExecutor
 
 runner = CliRunner()
 

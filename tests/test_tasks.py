@@ -10,9 +10,10 @@ import numpy as np
 import yaml
 
 from quadclimb.kinematics import get_kinematics
-from quadclimb.lowlevel.move import WorldPool, task_start_feet
+from quadclimb.lowlevel.rollout import WorldPool
+from quadclimb.lowlevel.tasks import task_start_feet
 from quadclimb.lowlevel.tasks import load_tasks
-from quadclimb.policy_search import make_scenarios
+from quadclimb.scenarios import make_scenarios
 
 ROOT = Path(__file__).resolve().parents[1]
 PLAN = ROOT / "results" / "crawl_sources" / "step4cm"

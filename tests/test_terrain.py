@@ -11,7 +11,8 @@ import math
 import numpy as np
 import pytest
 
-from quadclimb.config import Box, load_terrain, resolve_obstacle
+from quadclimb.config import load_terrain, resolve_obstacle
+from quadclimb.terrain import Box
 from quadclimb.terrain import Terrain
 
 STEP = Box("step", [0.25, 0.0, 0.02], [0.30, 0.80, 0.04])  # step4cm: x 0.10..0.40, y -0.4..0.4

@@ -9,7 +9,7 @@ import yaml
 from scipy.optimize import minimize
 
 from quadclimb.artifacts import ArtifactError
-from quadclimb.config import ConfigError
+from quadclimb.schema import ConfigError
 from quadclimb.highlevel.value import (
     Transitions,
     ValueDataset,
@@ -393,6 +393,6 @@ def test_bad_value_files_rejected_with_one_line(tmp_path, data, edit, names, key
 def test_corrupt_value_file_rejected(tmp_path):
     path = tmp_path / "value.yaml"
     path.write_text("schema_version: 1\nkind: value_weights\nweights: [1, 2\n")
-    with pytest.raises(ArtifactError, match=r"<file>: expected valid YAML \(line") as err:
+    with pytest.raises(ArtifactError, match=r"line 4, column 1: expected valid YAML syntax") as err:
         load_value(path)
     assert "\n" not in str(err.value)

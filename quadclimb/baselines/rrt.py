@@ -17,7 +17,7 @@ it; the root is the terrain's start pose. Every iteration:
    may still take a footstep (fewer than `PlannerSettings.max_steps`).
 3. Extend it: draw `actions_per_extension` of its next foot's placements at random (without
    replacement) and simulate them from its state in one parallel batch (`executor.map` over
-   `planner.run_expand_job`, as the beam planner does).
+   `planner.run_expand_jobs`, as the beam planner does).
 4. Discard the failed moves. If a surviving move reaches the goal, add it and stop; otherwise add
    the surviving child closest to the target (none if every move failed).
 
@@ -63,10 +63,10 @@ import numpy as np
 
 from quadclimb.config import TerrainConfig
 from quadclimb.highlevel.mdp import FootstepMDP, PlannerSettings, PlanState
-from quadclimb.highlevel.planner import ExpandJob, PlanResult, run_expand_job
+from quadclimb.highlevel.planner import ExpandJob, PlanResult, run_expand_jobs
 from quadclimb.highlevel.search import Node, SearchResult, Transition
 from quadclimb.lowlevel.params import ControllerParams
-from quadclimb.policy_search import Executor, SerialExecutor
+from quadclimb.parallel import Executor, SerialExecutor
 
 __all__ = ["RRTProgress", "RRTResult", "RRTSettings", "rrt_plan"]
 
@@ -306,8 +306,6 @@ def rrt_plan(
         raise ValueError(f"max_steps must be >= 1 for the tree to grow, got {planner_settings.max_steps}")
     executor = executor or SerialExecutor()
     rng = np.random.default_rng(settings.seed)
-    params_key = tuple(float(v) for v in params.to_vector())
-    pitch_weight = float(params.pitch_weight)
     mdp = FootstepMDP(terrain_cfg, params, planner_settings)
     try:
         root = mdp.root()
@@ -330,11 +328,8 @@ def rrt_plan(
             actions = mdp.actions(parent.state)
             # Sorted so a batch reads in grid order; which placements were drawn is what matters.
             chosen = np.sort(rng.choice(len(actions), size=settings.actions_per_extension, replace=False))
-            jobs = [
-                ExpandJob(terrain_cfg.path, params_key, pitch_weight, planner_settings, parent.state, actions[i])
-                for i in chosen
-            ]
-            transitions: list[Transition] = executor.map(run_expand_job, jobs)
+            jobs = [ExpandJob.of(mdp, parent.state, actions[i]) for i in chosen]
+            transitions: list[Transition] = run_expand_jobs(executor, jobs)
             expansions += 1
             survivors = [t for t in transitions if not t.failed]
             failed_moves += len(transitions) - len(survivors)

@@ -122,7 +122,7 @@ def write_report(out: Path) -> list[Path]:
 def plot_top_view(out: Path, cell: dict[str, Any], plt) -> Path:
     """The footstep plan seen from above over the terrain's height map."""
     from quadclimb.config import load_terrain
-    from quadclimb.highlevel.replay import default_terrain_path, load_plan
+    from quadclimb.highlevel.plan_io import default_terrain_path, load_plan
     from quadclimb.terrain import Terrain
 
     plan_json = out / cell["plan"]

@@ -71,7 +71,7 @@ class SuiteRun:
 
             shipped = load_value(SHIPPED_VALUE, FEATURE_NAMES)
             path.parent.mkdir(parents=True, exist_ok=True)
-            from quadclimb.config import ConfigError
+            from quadclimb.schema import ConfigError
             from quadclimb.highlevel.value import ValueFitError
 
             spec = method.value
@@ -99,7 +99,8 @@ class SuiteRun:
         return cell
 
     def run_cell(self, obstacle: str, method_name: str, done: dict[tuple[str, str], dict]) -> dict[str, Any]:
-        from quadclimb.highlevel.plan_io import render_plan_gif, write_plan
+        from quadclimb.highlevel.plan_io import write_plan
+        from quadclimb.highlevel.replay import render_plan_gif
         from quadclimb.highlevel.planner import plan_footsteps
         from quadclimb.sim import SimSettings
 
@@ -162,7 +163,8 @@ class SuiteRun:
 
     def plan_metrics(self, plan_json: Path, result) -> dict[str, Any]:
         """What the issue asks of every cell, from the plan and its open-loop replays."""
-        from quadclimb.highlevel.replay import check_terrain, load_plan, replay
+        from quadclimb.highlevel.plan_io import check_terrain, load_plan
+        from quadclimb.highlevel.replay import replay
 
         plan = json.loads(plan_json.read_text())
         steps = plan["footsteps"]

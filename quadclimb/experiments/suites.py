@@ -34,7 +34,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from quadclimb.config import ConfigError, check_mapping, check_number, read_yaml_file, resolve_obstacle
+from quadclimb.config import resolve_obstacle
+from quadclimb.schema import ConfigError, check_mapping, check_number, read_yaml_file
 
 SUITE_KIND = "bench_suite"
 SCHEMA_VERSION = 1

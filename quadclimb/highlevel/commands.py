@@ -11,7 +11,8 @@ from typing import Callable
 import numpy as np
 
 from quadclimb.artifacts import provenance
-from quadclimb.config import ConfigError, load_terrain, resolve_obstacle
+from quadclimb.config import load_terrain, resolve_obstacle
+from quadclimb.schema import ConfigError
 from quadclimb.highlevel.features import FEATURE_NAMES
 from quadclimb.highlevel.labels import label_footsteps, load_hand_labels, load_labels, save_labels
 from quadclimb.highlevel.mdp import FootstepMDP, PlannerSettings
@@ -26,7 +27,7 @@ from quadclimb.highlevel.value import (
     save_value,
 )
 from quadclimb.lowlevel.params import ControllerParams, load_params
-from quadclimb.policy_search import make_executor
+from quadclimb.parallel import make_executor
 
 # --actions N: the placement grid (len(stride_dx) x len(stride_dy)) for N placements.
 ACTION_GRIDS: dict[int, tuple[tuple[float, ...], tuple[float, ...]]] = {
@@ -178,7 +179,8 @@ def run_plan(
     command: str,
     on_depth=None,
 ) -> tuple[PlanResult, Path]:
-    from quadclimb.highlevel.plan_io import render_plan_gif, write_plan
+    from quadclimb.highlevel.plan_io import write_plan
+    from quadclimb.highlevel.replay import render_plan_gif
     from quadclimb.sim import SimSettings
 
     path = resolve_obstacle(obstacle)

@@ -28,13 +28,14 @@ from typing import Any, Callable
 import numpy as np
 
 from quadclimb.artifacts import read_artifact, write_artifact
-from quadclimb.config import ConfigError, TerrainConfig, read_yaml_file
+from quadclimb.config import TerrainConfig
+from quadclimb.schema import ConfigError, read_yaml_file
 from quadclimb.highlevel.features import FEATURE_NAMES
 from quadclimb.highlevel.mdp import FootAction, FootstepMDP, PlannerSettings, PlanState
-from quadclimb.highlevel.planner import plan_footsteps, run_expand_job, ExpandJob
+from quadclimb.highlevel.planner import ExpandJob, plan_footsteps, run_expand_jobs
 from quadclimb.highlevel.value import ValueDataset
 from quadclimb.lowlevel.params import ControllerParams
-from quadclimb.policy_search import Executor, SerialExecutor
+from quadclimb.parallel import Executor, SerialExecutor
 from quadclimb.robot import LEG_NAMES
 
 LABELS_KIND = "footstep_labels"
@@ -161,13 +162,12 @@ def label_footsteps(
                 transitions.append(t)
                 states.append(t.state)
             states = states[:-1]
-        key = (tuple(float(v) for v in params.to_vector()), float(params.pitch_weight))
         labelled = []
         for i, (state, action, t) in enumerate(zip(states, best_actions, transitions)):
             alternatives = suboptimal_actions(mdp, state, action)
             say(f"state {i + 1}/{len(states)}: {len(alternatives)} suboptimal placements")
-            jobs = [ExpandJob(terrain.path, key[0], key[1], settings, state, a) for _, a in alternatives]
-            results = executor.map(run_expand_job, jobs)
+            jobs = [ExpandJob.of(mdp, state, a) for _, a in alternatives]
+            results = run_expand_jobs(executor, jobs)
             subs = []
             for (rule, a), r in zip(alternatives, results):
                 subs.append(

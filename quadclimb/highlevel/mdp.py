@@ -31,8 +31,9 @@ from quadclimb.highlevel.search import Transition
 from quadclimb.kinematics import get_kinematics
 from quadclimb.lowlevel.move import MoveLimits, MoveOutcome, move_foot
 from quadclimb.lowlevel.params import ControllerParams
-from quadclimb.robot import CRAWL_ORDER, LEG_NAMES, nominal_stance
+from quadclimb.robot import CRAWL_ORDER, LEG_NAMES, body_to_world_xy, nominal_stance
 from quadclimb.sim import CompactState, World
+from quadclimb.success import UPRIGHT_LIMIT_DEG, climbed
 
 
 @dataclass(frozen=True)
@@ -45,7 +46,7 @@ class PlannerSettings:
     progress_weight: float = 100.0  # reward per m of CG progress toward the goal (+x)
     time_weight: float = 0.5  # cost per simulated second of a move
     failure_penalty: float = 100.0  # "very large negative reward" for a failed low-level move
-    upright_limit_deg: float = 15.0
+    upright_limit_deg: float = UPRIGHT_LIMIT_DEG
     max_steps: int = 32  # footsteps before a plan gives up
 
     @property
@@ -125,14 +126,10 @@ class FootstepMDP:
         return feature_vector(self.kin, self.world.terrain, self.cfg.goal_x, state.omega, state.next_foot, feet=state.feet)
 
     def is_goal(self, state: PlanState, feet_in_contact: np.ndarray) -> bool:
-        limit = math.radians(self.settings.upright_limit_deg)
-        return bool(
-            np.all(state.feet[:, 0] > self.cfg.goal_x)
-            and state.cg[0] > self.cfg.goal_x
-            and np.all(feet_in_contact)
-            and abs(state.omega[3]) < limit
-            and abs(state.omega[4]) < limit
-        )
+        """The success rule (`success.climbed`) on the state after a completed move; a non-foot
+        touch has already failed the move, so none is passed."""
+        return climbed(state.feet, state.cg, state.omega[3:6], feet_in_contact, {}, self.cfg.goal_x,
+                       self.settings.upright_limit_deg)
 
     # -- actions --------------------------------------------------------------------------
     def nominal_position(self, state: PlanState, foot: int) -> np.ndarray:
@@ -140,18 +137,14 @@ class FootstepMDP:
         body's current position, turned to the direction of travel (the start yaw) rather than
         the body's current yaw. Turned with the body, a few degrees of yaw drift rotated every
         later placement with it and the gait walked off sideways (measured on step4cm)."""
-        x, y, yaw = state.omega[0], state.omega[1], self.heading
-        c, s = math.cos(yaw), math.sin(yaw)
-        bx, by = self.stance.feet_body[foot, :2]
-        return np.array([x + c * bx - s * by, y + s * bx + c * by])
+        return body_to_world_xy(self.stance.feet_body[foot, :2], state.omega[:2], self.heading)[0]
 
     def placements(self, state: PlanState, offsets: list[tuple[float, float]], first_index: int = 0) -> list[FootAction]:
         """Targets for the next foot at (dx, dy) offsets from its nominal position, along and
         across the direction of travel; z from the terrain (one height query for all)."""
         foot = state.next_foot
         base = self.nominal_position(state, foot)
-        c, s = math.cos(self.heading), math.sin(self.heading)
-        xy = np.array([[base[0] + c * dx - s * dy, base[1] + s * dx + c * dy] for dx, dy in offsets])
+        xy = body_to_world_xy(np.array(offsets, dtype=float).reshape(-1, 2), base, self.heading)
         z = self.world.terrain.height(xy) + self.world.robot.foot_radius
         return [
             FootAction(first_index + k, foot, (float(dx), float(dy)), (float(xy[k, 0]), float(xy[k, 1]), float(z[k])))

@@ -14,7 +14,7 @@ import time
 from pathlib import Path
 
 
-from quadclimb.lowlevel.move import WorldPool, run_task_move
+from quadclimb.lowlevel.rollout import WorldPool, run_task_move
 from quadclimb.lowlevel.params import DEFAULT_INITIAL, ControllerParams
 from quadclimb.lowlevel.tasks import load_tasks
 from quadclimb.robot import PACKAGE_ROOT
@@ -25,7 +25,7 @@ TASKS = PACKAGE_ROOT / "configs" / "lowlevel" / "tasks.yaml"
 def controller_overhead(params: ControllerParams = DEFAULT_INITIAL, tasks_path: Path = TASKS, repeats: int = 3) -> dict[str, float]:
     """Median over repeats of (wall in moves - wall in stepSimulation) / wall in stepSimulation,
     and the per-control-step costs behind it."""
-    from quadclimb.policy_search import make_scenarios
+    from quadclimb.scenarios import make_scenarios
 
     tasks = load_tasks(tasks_path)
     scenario = make_scenarios(0, 1)[0]
@@ -50,7 +50,7 @@ def controller_overhead(params: ControllerParams = DEFAULT_INITIAL, tasks_path: 
                 world.control_step = timed_control_step  # instance attribute shadows the method
                 try:
                     start = time.perf_counter()
-                    outcome = run_task_move(t, params, scenario, pool=pool)
+                    outcome = run_task_move(pool, t, params, scenario)
                     total += time.perf_counter() - start
                 finally:
                     del world.control_step
@@ -69,7 +69,9 @@ def controller_overhead(params: ControllerParams = DEFAULT_INITIAL, tasks_path: 
 
 
 def rollouts_per_second(workers: int, params: ControllerParams = DEFAULT_INITIAL, tasks_path: Path = TASKS, repeats: int = 3) -> float:
-    from quadclimb.policy_search import evaluate, make_executor, make_scenarios
+    from quadclimb.lowlevel.rollout import evaluate
+    from quadclimb.parallel import make_executor
+    from quadclimb.scenarios import make_scenarios
 
     tasks = load_tasks(tasks_path)
     scenarios = make_scenarios(0, 2)

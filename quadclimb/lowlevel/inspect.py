@@ -5,8 +5,10 @@ from __future__ import annotations
 import numpy as np
 from pathlib import Path
 
-from quadclimb.config import ConfigError, load_terrain, resolve_obstacle
-from quadclimb.lowlevel.move import MoveOutcome, WorldPool, run_task_move
+from quadclimb.config import load_terrain, resolve_obstacle
+from quadclimb.schema import ConfigError
+from quadclimb.lowlevel.move import MoveOutcome
+from quadclimb.lowlevel.rollout import WorldPool, run_task_move
 from quadclimb.lowlevel.params import load_params
 from quadclimb.lowlevel.tasks import FootTask, load_tasks
 from quadclimb.robot import FOOT_INDEX, LEG_NAMES
@@ -60,8 +62,8 @@ def run_single_move(
     noise_seed: int | None,
     gif: Path | None,
 ) -> tuple[MoveOutcome, FootTask]:
-    from quadclimb.policy_search import make_scenarios
-    from quadclimb.views import save_gif
+    from quadclimb.scenarios import make_scenarios
+    from quadclimb.media import save_gif
 
     foot_task = build_task(obstacle, foot, goal, body_x, body_y, tasks, task)
     controller_params = load_params(params)
@@ -78,7 +80,7 @@ def run_single_move(
     pool = WorldPool()
     try:
         try:
-            outcome = run_task_move(foot_task, controller_params, scenario, pool=pool, on_control_step=record if gif else None)
+            outcome = run_task_move(pool, foot_task, controller_params, scenario, on_control_step=record if gif else None)
         except ValueError as error:  # the start stance is out of the legs' reach
             raise ConfigError(foot_task.obstacle, "start", f"a start stance the legs can reach ({error})") from None
         if gif is not None:

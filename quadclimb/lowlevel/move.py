@@ -16,21 +16,16 @@ Its reward is a total plus named parts, keyed like `RewardWeights`: `time` (−s
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from quadclimb.kinematics import get_kinematics
 from quadclimb.lowlevel.controller import ControllerSettings, FootController
 from quadclimb.lowlevel.params import ControllerParams
+from quadclimb.sim import World
 from quadclimb.terrain import Terrain
-
-if TYPE_CHECKING:
-    from quadclimb.lowlevel.tasks import FootTask
-    from quadclimb.policy_search import Scenario
-    from quadclimb.sim import World
 
 FAILURE_KINDS = ("time_limit", "tip_over", "support_slip", "non_foot_contact", "numerical")
 
@@ -111,7 +106,7 @@ def vertical_face_distance(
 
 
 def move_foot(
-    world: "World",
+    world: World,
     foot: int,
     goal: np.ndarray,
     params: ControllerParams,
@@ -120,7 +115,7 @@ def move_foot(
     limits: MoveLimits = MoveLimits(),
     weights: RewardWeights = RewardWeights(),
     servo_noise_std: float = 0.0,
-    on_control_step=None,
+    on_control_step: Callable[[World], None] | None = None,
 ) -> MoveOutcome:
     """Move `foot` (0..3: LF, RF, LR, RR) to `goal` (3,) m, world frame (the foot centre, so
     terrain height + foot radius for a foot on the ground), keeping the other three still.
@@ -218,130 +213,3 @@ def move_foot(
     )
     outcome.reward = move_reward(outcome, weights)
     return outcome
-
-
-# --------------------------------------------------------------------------------------------
-# Tasks: a move from a prepared start state
-
-
-def task_start_feet(task: "FootTask", terrain: Terrain, robot) -> np.ndarray:
-    """The task's initial foot centres in the world: nominal stance plus the task's offsets,
-    placed on the terrain, or where the task's posture puts them."""
-    from quadclimb.kinematics import get_kinematics
-    from quadclimb.robot import nominal_stance
-
-    if task.posture is not None:
-        return get_kinematics(robot).foot_positions(task.posture)
-    stance = nominal_stance(robot)
-    yaw = math.radians(task.body_yaw_deg)
-    c, s = math.cos(yaw), math.sin(yaw)
-    xy_body = stance.feet_body[:, :2] + task.stance_offsets
-    xy = np.column_stack([c * xy_body[:, 0] - s * xy_body[:, 1], s * xy_body[:, 0] + c * xy_body[:, 1]])
-    xy += np.asarray(task.body_xy)
-    z = terrain.height(xy) + robot.foot_radius
-    return np.column_stack([xy, z])
-
-
-def task_start_pose(task: "FootTask", terrain: Terrain, robot) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(body position, body roll/pitch/yaw, feet) of the task's start: the body level, at its
-    nominal height above the mean foot height."""
-    from quadclimb.robot import nominal_stance
-
-    feet = task_start_feet(task, terrain, robot)
-    body_z = float(np.mean(feet[:, 2]) - robot.foot_radius) + nominal_stance(robot).body_height
-    body = np.array([task.body_xy[0], task.body_xy[1], body_z])
-    return body, np.array([0.0, 0.0, math.radians(task.body_yaw_deg)]), feet
-
-
-def task_goal(task: "FootTask", world: "World", feet: np.ndarray) -> np.ndarray:
-    xy = feet[task.foot, :2] + np.asarray(task.goal_offset)
-    z = world.terrain.height(xy[None, :])[0] + world.robot.foot_radius
-    return np.array([xy[0], xy[1], z])
-
-
-class WorldPool:
-    """Worlds built once per terrain file, and each task's settled start state per scenario
-    saved as a snapshot, so a rollout costs a restore instead of a rebuild (STYLE.md "build
-    once, reset cheaply"). One pool per process."""
-
-    def __init__(self) -> None:
-        self._worlds: dict[Path, "World"] = {}
-        self._pristine: dict[Path, object] = {}
-        self._starts: dict[tuple[str, int], object] = {}
-
-    def world(self, obstacle: Path) -> "World":
-        from quadclimb.config import load_terrain
-        from quadclimb.sim import World
-
-        if obstacle not in self._worlds:
-            world = World(load_terrain(obstacle))
-            self._worlds[obstacle] = world
-            self._pristine[obstacle] = world.snapshot()
-        return self._worlds[obstacle]
-
-    def start(self, task: "FootTask", scenario: "Scenario") -> "World":
-        """The world for `task`, in the task's settled start state under `scenario`."""
-        world = self.world(task.obstacle)
-        # Friction and mass are not part of a saved state: set them for every rollout.
-        world.set_friction(foot=world.settings.foot_friction * scenario.friction_scale,
-                           terrain=world.cfg.friction * scenario.friction_scale)
-        world.set_body_mass(world.robot.body.mass * scenario.mass_scale)
-        key = (f"{task.obstacle}:{task.name}", scenario.seed)
-        if key in self._starts:
-            world.restore(self._starts[key])
-            return world
-        world.restore(self._pristine[task.obstacle])
-        offsets = np.asarray(scenario.joint_perturbation)
-        if task.posture is not None:
-            world.place_posture(task.posture, joint_offsets=offsets, targets=task.posture_targets)
-        else:
-            body, rpy, feet = task_start_pose(task, world.terrain, world.robot)
-            world.place_stance(body, rpy, feet, joint_offsets=offsets)
-        self._starts[key] = world.snapshot()
-        return world
-
-    def close(self) -> None:
-        for world in self._worlds.values():
-            world.close()
-        self._worlds.clear()
-        self._starts.clear()
-        self._pristine.clear()
-
-
-_PROCESS_POOL: WorldPool | None = None
-
-
-def process_world_pool() -> WorldPool:
-    """This process's pool (worker processes of the policy search each build their own)."""
-    global _PROCESS_POOL
-    if _PROCESS_POOL is None:
-        _PROCESS_POOL = WorldPool()
-    return _PROCESS_POOL
-
-
-def run_task_move(
-    task: "FootTask",
-    params: ControllerParams,
-    scenario: "Scenario",
-    pool: WorldPool | None = None,
-    settings: ControllerSettings = ControllerSettings(),
-    limits: MoveLimits = MoveLimits(),
-    weights: RewardWeights = RewardWeights(),
-    on_control_step=None,
-) -> MoveOutcome:
-    """Prepare the task's start state under the scenario and run its move."""
-    pool = pool or process_world_pool()
-    world = pool.start(task, scenario)
-    goal = task_goal(task, world, task_start_feet(task, world.terrain, world.robot))
-    return move_foot(
-        world,
-        task.foot,
-        goal,
-        params,
-        scenario.rng(),
-        settings=settings,
-        limits=limits,
-        weights=weights,
-        servo_noise_std=scenario.servo_noise_std,
-        on_control_step=on_control_step,
-    )

@@ -24,13 +24,13 @@ from __future__ import annotations
 import math
 import numbers
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from quadclimb.config import ConfigError
+from quadclimb.schema import ConfigError
 
 ARTIFACT_KIND = "lowlevel_params"
 
@@ -113,6 +113,11 @@ class ControllerParams:
                 raise ValueError(f"ControllerParams.{name}: expected {problem}, got {getattr(self, name)!r}")
         if self.tau1 > self.tau2:
             raise ValueError(f"ControllerParams.tau1: expected tau1 <= tau2 ({self.tau2}), got {self.tau1}")
+
+    def with_pitch_weight(self, pitch_weight: float | None) -> ControllerParams:
+        """These parameters with another pitch term (None: unchanged), as `--pitch-weight`
+        overrides a file's."""
+        return self if pitch_weight is None else replace(self, pitch_weight=float(pitch_weight))
 
     def to_vector(self) -> np.ndarray:
         """The 20 searched parameters as floats, in PARAM_NAMES order (pitch_weight excluded)."""

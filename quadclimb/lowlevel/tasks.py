@@ -40,8 +40,11 @@ from typing import Any
 
 import numpy as np
 
-from quadclimb.config import ConfigError, check_mapping, check_number, load_terrain, read_yaml_file, resolve_obstacle
-from quadclimb.robot import FOOT_INDEX, LEG_NAMES
+from quadclimb.config import load_terrain, resolve_obstacle
+from quadclimb.kinematics import get_kinematics, stance_ik
+from quadclimb.robot import FOOT_INDEX, LEG_NAMES, RobotModel, body_to_world_xy, load_robot, nominal_stance, rpy_matrix
+from quadclimb.schema import ConfigError, check_mapping, check_number, read_yaml_file
+from quadclimb.terrain import Terrain
 
 TASKS_KIND = "lowlevel_tasks"
 SCHEMA_VERSION = 1
@@ -116,8 +119,6 @@ def _numbers(value: Any, count: int, file: Path, key: str, unit: str) -> list[fl
 
 def _posture(value: Any, file: Path, key: str) -> tuple[np.ndarray, np.ndarray | None]:
     """(Ω, servo targets or None) of a `posture:` block."""
-    from quadclimb.robot import load_robot
-
     value = check_mapping(value, file, key, {"body", "rpy_deg", "joints", "targets"})
     for required in ("body", "rpy_deg", "joints"):
         if required not in value:
@@ -148,12 +149,6 @@ def _posture(value: Any, file: Path, key: str) -> tuple[np.ndarray, np.ndarray |
 def _check_reachable(task: FootTask, terrain_cfg, file: Path, key: str) -> None:
     """The start stance must be one the legs can take (inverse kinematics within the joint
     limits), or the simulator could not even place the robot."""
-    from quadclimb.kinematics import stance_ik
-    from quadclimb.lowlevel.move import task_start_pose
-    from quadclimb.robot import load_robot
-    from quadclimb.robot import rpy_matrix
-    from quadclimb.terrain import Terrain
-
     if task.posture is not None:
         return  # joints given directly, checked against their limits
     robot = load_robot()
@@ -162,6 +157,37 @@ def _check_reachable(task: FootTask, terrain_cfg, file: Path, key: str) -> None:
         stance_ik(robot, (feet - body) @ rpy_matrix(*rpy))
     except ValueError as error:
         raise ConfigError(file, f"{key}.stance", f"a start stance the legs can reach ({error})") from None
+
+
+# --------------------------------------------------------------------------------------------
+# Start geometry of a task (pure kinematics and terrain; the simulator places it in `rollout`)
+
+
+def task_start_feet(task: FootTask, terrain: Terrain, robot: RobotModel) -> np.ndarray:
+    """(4, 3) m: the task's initial foot centres in the world: nominal stance plus the task's
+    offsets, placed on the terrain, or where the task's posture puts them."""
+    if task.posture is not None:
+        return get_kinematics(robot).foot_positions(task.posture)
+    xy_body = nominal_stance(robot).feet_body[:, :2] + task.stance_offsets
+    xy = body_to_world_xy(xy_body, task.body_xy, math.radians(task.body_yaw_deg))
+    z = terrain.height(xy) + robot.foot_radius
+    return np.column_stack([xy, z])
+
+
+def task_start_pose(task: FootTask, terrain: Terrain, robot: RobotModel) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(body position, body roll/pitch/yaw, feet) of the task's start: the body level, at its
+    nominal height above the mean foot height."""
+    feet = task_start_feet(task, terrain, robot)
+    body_z = float(np.mean(feet[:, 2]) - robot.foot_radius) + nominal_stance(robot).body_height
+    body = np.array([task.body_xy[0], task.body_xy[1], body_z])
+    return body, np.array([0.0, 0.0, math.radians(task.body_yaw_deg)]), feet
+
+
+def task_goal(task: FootTask, terrain: Terrain, robot: RobotModel, feet: np.ndarray) -> np.ndarray:
+    """(3,) m: the moving foot's goal, its start `feet` xy plus the task's offset, on the terrain."""
+    xy = feet[task.foot, :2] + np.asarray(task.goal_offset)
+    z = terrain.height(xy[None, :])[0] + robot.foot_radius
+    return np.array([xy[0], xy[1], z])
 
 
 def load_tasks(path: str | Path) -> list[FootTask]:

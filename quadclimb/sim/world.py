@@ -1,262 +1,27 @@
-"""The simulated robot and terrain: one PyBullet client per `World`, built once, reset cheaply.
-
-A `World` owns exactly one DIRECT-mode PyBullet client. Its integer id is `world.client` and is
-passed as `physicsClientId=` on every call; there is no module-level simulator state, so any
-number of worlds can live in one process (one per policy-search scenario, say).
-
-What is built (once, in `World.__init__`):
-- the ground, a large thin box whose top is the plane z = 0 (obstacle 0, as in `terrain.py`);
-- the terrain boxes in file order (obstacles 1..K), each yawed by `yaw_deg` about world z;
-- the robot from `robot.urdf_path` with `URDF_USE_INERTIA_FROM_FILE` and no self-collision.
-Joint and link indices are looked up by name, so the state order is `robot.joint_names` whatever
-order PyBullet numbers them in.
-
-Servo model (DESIGN.md "The robot"): each of the 12 revolute joints is a PyBullet POSITION_CONTROL
-motor. Per time step its commanded joint velocity is
-    v_cmd = position_gain * (target - q) / timestep + velocity_gain * (0 - qdot) + qdot,
-clamped to +-servo_max_velocity, and the solver may spend at most servo_force * timestep of
-impulse to reach it. A servo without enough torque therefore simply does not reach its target.
-`setJointMotorControlArray` has no `maxVelocity` in PyBullet 3.2.7, but the velocity clamp is a
-property of the motor object that persists until changed: it is set once per joint with
-`setJointMotorControl2` at build time and the hot path then uses the array call (1.9 us against
-11.5 us for 12 `setJointMotorControl2` calls, measured). `tests/test_sim.py` checks the clamp
-still holds after array calls and after a restore.
-
-Friction: PyBullet gives every link and created body a lateral friction of 0.5 unless told
-otherwise; here every robot link, the ground and every box get an explicit value (feet
-`foot_friction`, other robot links `link_friction`, terrain the config's `friction`). Bullet
-combines two surfaces' coefficients by multiplying them, so foot 1.0 on terrain 0.8 slides at 0.8.
-Rolling and spinning friction are PyBullet's 0: a point foot pivots freely.
-
-Determinism: `snapshot`/`restore` use PyBullet's in-memory saveState/restoreState, which restore
-contact caches too, so a restored run is bit-identical to the first. Motor targets are not part of
-the saved state (DESIGN.md): `restore` re-issues the snapshot's targets. `compact_state` is the
-plain-array form for handing a state to another World (another process). Two worlds given the
-same compact state run bit-identically whatever their own histories (tested). PyBullet 3.2.7
-already drops a body's cached contacts when it is reset; `set_compact_state` also restores a
-contact-free state saved at build time first (6 us), so that does not rest on an implementation
-detail. The sending world's own continuation, which keeps its warm-started contact impulses, is
-not part of this promise: over 300 wiggling control steps it drifted 7 mm / mrad apart (measured).
-
-Noise: the World adds none. Servo target noise is the caller's job (`lowlevel` draws it from its
-own `numpy.random.Generator` before `set_targets`), so everything here is deterministic given the
-calls made. Friction and body mass can be changed for a scenario with `set_friction` and
-`set_body_mass`; those are dynamics parameters, not state, so `restore` does not undo them.
-
-Units: SI (m, kg, s, rad, N m) throughout; PyBullet quaternions are (x, y, z, w).
-"""
+"""The World: one PyBullet client holding the ground, the terrain boxes and the robot
+(see the package docstring of `quadclimb.sim` for the servo model, friction and determinism)."""
 
 from __future__ import annotations
 
 import math
 import weakref
-from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, fields
-from typing import Any
+from collections.abc import Sequence
 
 import numpy as np
-import pybullet
+from quadclimb.sim.bullet import pybullet
 
 from quadclimb.config import TerrainConfig
 from quadclimb.kinematics import stance_ik
 from quadclimb.robot import N_JOINTS, RobotModel, load_robot, nominal_stance, rpy_matrix
+from quadclimb.sim.render import Camera, default_camera, render_image
+from quadclimb.sim.settings import GROUND_HALF_EXTENT, GROUND_THICKNESS, STANDING_GAP, SimSettings
+from quadclimb.sim.state import CompactState, Contacts, Snapshot
 from quadclimb.terrain import Terrain
 
-GROUND_HALF_EXTENT = 5.0  # m: half the side of the square ground box, far beyond any course
-GROUND_THICKNESS = 0.1  # m: the ground box's thickness (its top is z = 0)
-STANDING_GAP = 0.002  # m: a foot this close above the terrain is standing on it (World.standing_feet)
 _BUILD_HEIGHT = 0.5  # m: the robot is loaded this high, clear of everything, until first placed
 
 _GROUND_RGBA = (0.62, 0.64, 0.60, 1.0)
 _BOX_RGBA = (0.80, 0.62, 0.38, 1.0)
-
-
-@dataclass(frozen=True)
-class SimSettings:
-    """Simulator and servo-model settings (SI units). Immutable; make a new one to change a value.
-
-    Attributes:
-        timestep: s, one `stepSimulation`. 240 Hz is stable for this robot; contacts do not
-            improve at 480 or 1000 Hz (DESIGN.md).
-        steps_per_control: sim steps per control step; the controller runs at
-            1 / (timestep * steps_per_control) = 60 Hz by default.
-        servo_force: N m, the most torque a servo applies (3.0 kg-cm hobby servo). Lower it and
-            crouched postures and high steps start to sag.
-        servo_max_velocity: rad/s, the fastest a servo turns.
-        position_gain: PyBullet POSITION_CONTROL `positionGain`: the fraction of the position
-            error the motor tries to close in one time step (time constant timestep /
-            position_gain = 14 ms at 240 Hz, so it depends on the timestep). Measured on the
-            standing robot, 1 s settle: 0.1 (PyBullet's default) leaves 13.8 mrad of standing
-            error and lags a 3 mrad-per-control-step target ramp by 7.9 mrad; 0.3 leaves 3.3 mrad
-            and lags 1.4 mrad, reaches the velocity limit on a 0.3 rad step without overshoot;
-            0.5 lags only 0.5 mrad but its joint-torque jitter doubles (std 5% of the cap) and
-            peaks reach 96% of the cap on three legs; 1.0 jitters worse. With friction anchors on
-            (below), single-foot moves with the hand-set controller reached their goal in 14/26
-            training tasks at 0.3, 17 at 0.45, 23 at 0.6 and 17 at 0.8, most failures being
-            support feet slipping while the servos lagged: 0.6 is the default.
-        velocity_gain: PyBullet `velocityGain`, the damping toward zero joint velocity; 1.0
-            (PyBullet's default) gives a pure proportional servo. Below 1 the joints chatter
-            (0.5 raised joint-velocity noise at rest 1.6x, 0 tenfold).
-        foot_friction: lateral friction coefficient of the four feet.
-        link_friction: lateral friction of every other robot link (plastic and aluminium, lower
-            than the rubber feet). It only matters once a non-foot link touches the terrain,
-            which already fails a move.
-        settle_time: s simulated after `reset_to_start` / `place_stance` so the robot rests.
-        gravity: m/s^2, along -z.
-        solver_iterations: PyBullet `numSolverIterations` (its default, 50, stated explicitly).
-        contact_tolerance: m. PyBullet also reports contact points at a small positive
-            distance (a foot lifting off still shows one 0.1 mm up; none at 1 mm, measured); a
-            point counts as touching only at signed distance <= this.
-    """
-
-    timestep: float = 1.0 / 240.0
-    steps_per_control: int = 4
-    servo_force: float = 0.294
-    servo_max_velocity: float = 5.0
-    position_gain: float = 0.6
-    velocity_gain: float = 1.0
-    foot_friction: float = 1.0
-    link_friction: float = 0.4
-    settle_time: float = 1.0
-    gravity: float = 9.81
-    solver_iterations: int = 50
-    contact_tolerance: float = 1e-3
-
-    def __post_init__(self) -> None:
-        for f in fields(self):
-            v = getattr(self, f.name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v)):
-                raise ValueError(f"SimSettings.{f.name}: expected a finite number, got {v!r}")
-        positive = ("timestep", "servo_force", "servo_max_velocity", "position_gain", "foot_friction",
-                    "link_friction", "contact_tolerance")
-        for name in positive:
-            if getattr(self, name) <= 0:
-                raise ValueError(f"SimSettings.{name}: expected > 0, got {getattr(self, name)!r}")
-        for name in ("velocity_gain", "settle_time", "gravity"):
-            if getattr(self, name) < 0:
-                raise ValueError(f"SimSettings.{name}: expected >= 0, got {getattr(self, name)!r}")
-        for name in ("steps_per_control", "solver_iterations"):
-            v = getattr(self, name)
-            if int(v) != v or v < 1:
-                raise ValueError(f"SimSettings.{name}: expected a positive integer, got {v!r}")
-
-    @property
-    def control_dt(self) -> float:
-        """s per control step."""
-        return self.timestep * self.steps_per_control
-
-    @property
-    def settle_steps(self) -> int:
-        return int(round(self.settle_time / self.timestep))
-
-
-@dataclass(frozen=True)
-class Contacts:
-    """Robot-terrain contacts after the last sim step (points within `contact_tolerance`).
-
-    Attributes:
-        feet: (4,) bool, foot i touches the ground or a box.
-        non_foot_links: sorted names of the robot links other than feet touching terrain.
-        foot_obstacles: per foot, the sorted obstacle indices it touches (0 ground, 1..K boxes
-            in file order, as in `terrain.Terrain`).
-        foot_forces: (4,) N, summed normal force on each foot.
-    """
-
-    feet: np.ndarray
-    non_foot_links: tuple[str, ...]
-    foot_obstacles: tuple[tuple[int, ...], ...]
-    foot_forces: np.ndarray
-
-    @property
-    def n_feet(self) -> int:
-        return int(self.feet.sum())
-
-
-@dataclass(frozen=True)
-class Snapshot:
-    """An in-memory saved state of one World (valid only in the client that made it)."""
-
-    state_id: int
-    client: int
-    targets: np.ndarray  # (12,) rad, motor targets at the time (not part of PyBullet's state)
-    steps: int  # sim steps elapsed since the last reset
-    time: float  # s, the same as steps * timestep
-
-
-_COMPACT_SHAPES = {
-    "base_pos": (3,),
-    "base_quat": (4,),
-    "base_lin_vel": (3,),
-    "base_ang_vel": (3,),
-    "q": (N_JOINTS,),
-    "qdot": (N_JOINTS,),
-    "targets": (N_JOINTS,),
-}
-
-
-@dataclass(frozen=True, eq=False)
-class CompactState:
-    """The whole dynamic state of the robot as plain arrays, for another World or process.
-
-    Attributes (read-only float64 arrays): base_pos (3,) m world COM of the body; base_quat (4,)
-    xyzw; base_lin_vel (3,) m/s and base_ang_vel (3,) rad/s in the world frame; q, qdot (12,)
-    rad, rad/s in `robot.joint_names` order; targets (12,) rad motor targets; time s since the
-    last reset.
-    """
-
-    base_pos: np.ndarray
-    base_quat: np.ndarray
-    base_lin_vel: np.ndarray
-    base_ang_vel: np.ndarray
-    q: np.ndarray
-    qdot: np.ndarray
-    targets: np.ndarray
-    time: float
-
-    def __post_init__(self) -> None:
-        for name, shape in _COMPACT_SHAPES.items():
-            a = np.array(getattr(self, name), dtype=float)
-            if a.shape != shape or not np.all(np.isfinite(a)):
-                raise ValueError(f"CompactState.{name}: expected {shape} finite numbers, got {a.shape}")
-            a.setflags(write=False)
-            object.__setattr__(self, name, a)
-        object.__setattr__(self, "time", float(self.time))
-
-    def to_dict(self) -> dict[str, Any]:
-        """Plain lists and floats (JSON/YAML-ready; Python floats round-trip bit-exactly)."""
-        d: dict[str, Any] = {name: getattr(self, name).tolist() for name in _COMPACT_SHAPES}
-        d["time"] = self.time
-        return d
-
-    @classmethod
-    def from_dict(cls, d: Mapping[str, Any]) -> CompactState:
-        expected = set(_COMPACT_SHAPES) | {"time"}
-        if set(d) != expected:
-            raise ValueError(f"CompactState: expected keys {sorted(expected)}, got {sorted(d)}")
-        return cls(**{k: d[k] for k in expected})
-
-    def __eq__(self, other: object) -> bool:
-        if not isinstance(other, CompactState):
-            return NotImplemented
-        return self.time == other.time and all(
-            np.array_equal(getattr(self, n), getattr(other, n)) for n in _COMPACT_SHAPES
-        )
-
-
-@dataclass(frozen=True)
-class Camera:
-    """A look-at camera (PyBullet's yaw/pitch convention).
-
-    `target` (3,) m, the point looked at; `distance` m from it; `yaw_deg` the heading of the view
-    direction: -90 looks along +x (from behind the robot), 0 along +y, 180 along -y (from the
-    robot's left); `pitch_deg` negative looks down; `fov_deg` the vertical field of view.
-    """
-
-    target: tuple[float, float, float]
-    distance: float = 0.6
-    yaw_deg: float = 45.0
-    pitch_deg: float = -30.0
-    fov_deg: float = 45.0
 
 
 def _disconnect(client: int) -> None:
@@ -758,54 +523,11 @@ class World:
     # ----------------------------------------------------------------------------------------
     # Rendering (TinyRenderer: CPU, headless)
     def default_camera(self) -> Camera:
-        """A 3/4 view from behind-left of the robot (camera 55 deg off the travel direction,
-        looking down 28 deg), aimed a little ahead of the body so the robot and the near face
-        of the obstacle are both in frame. The aim follows the body (its height too, rather than
-        the terrain's under the aim point, which would jump at a box edge), so the frames of a
-        climb stay framed.
-
-        Why not from the front: a step's face looks toward -x, so from the front it is hidden
-        and the step's top hides the front feet (compared in renders of every shipped terrain).
-        """
+        """`render.default_camera` aimed at this World's robot."""
         base = pybullet.getBasePositionAndOrientation(self.robot_id, physicsClientId=self.client)[0]
-        ahead = min(0.06, max(0.0, 0.5 * (self.cfg.goal_x - base[0])))  # m; more pushes the robot out of frame
-        # 3 cm above the ground under a body at its nominal standing height.
-        aim_z = base[2] - nominal_stance(self.robot).body_height + 0.03
-        return Camera(target=(base[0] + ahead, base[1], aim_z), distance=0.6, yaw_deg=-145.0, pitch_deg=-28.0)
-
-    def top_camera(self) -> Camera:
-        """Straight down onto the robot and the terrain ahead."""
-        cam = self.default_camera()
-        return Camera(target=(cam.target[0], cam.target[1], 0.0), distance=0.8, yaw_deg=0.0, pitch_deg=-89.9)
+        return default_camera(base, self.cfg.goal_x, nominal_stance(self.robot).body_height)
 
     def render(self, width: int = 480, height: int = 360, camera: Camera | None = None) -> np.ndarray:
-        """(height, width, 3) uint8 RGB image with PyBullet's TinyRenderer."""
-        cam = camera if camera is not None else self.default_camera()
-        c = self.client
-        view = pybullet.computeViewMatrixFromYawPitchRoll(
-            cameraTargetPosition=[float(v) for v in cam.target],
-            distance=float(cam.distance),
-            yaw=float(cam.yaw_deg),
-            pitch=float(cam.pitch_deg),
-            roll=0.0,
-            upAxisIndex=2,
-            physicsClientId=c,
-        )
-        proj = pybullet.computeProjectionMatrixFOV(
-            fov=float(cam.fov_deg), aspect=width / height, nearVal=0.01, farVal=10.0, physicsClientId=c
-        )
-        _, _, rgba, _, _ = pybullet.getCameraImage(
-            int(width),
-            int(height),
-            viewMatrix=view,
-            projectionMatrix=proj,
-            renderer=pybullet.ER_TINY_RENDERER,
-            lightDirection=[0.4, -0.6, 1.0],
-            shadow=1,
-            physicsClientId=c,
-        )
-        return np.asarray(rgba, dtype=np.uint8).reshape(int(height), int(width), 4)[..., :3].copy()
-
-    def render_top(self, width: int = 480, height: int = 360) -> np.ndarray:
-        """(height, width, 3) uint8 top view (see `top_camera`)."""
-        return self.render(width, height, self.top_camera())
+        """(height, width, 3) uint8 RGB image (`render.render_image`), by default from
+        `default_camera`."""
+        return render_image(self.client, camera if camera is not None else self.default_camera(), width, height)
