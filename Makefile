@@ -4,18 +4,30 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: help setup demo test bench clean artifacts train-lowlevel labels value eval-lowlevel plans reproduce
+.PHONY: help setup demo test bench clean lock check-install artifacts train-lowlevel labels value eval-lowlevel plans reproduce
 
 help:  ## list the targets
 	@grep -E '^[a-zA-Z_-]+:.*## ' $(MAKEFILE_LIST) | sed -E 's/:.*## /\t/' | expand -t 22
 
-$(STAMP): pyproject.toml
+# constraints.txt pins every package to the versions the committed results were made with.
+$(STAMP): pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[test]'
+	$(PY) -m pip install --quiet -c constraints.txt -e '.[test]'
 	touch $(STAMP)
 
-setup: $(STAMP)  ## create .venv and install quadclimb with its test extras
+setup: $(STAMP)  ## create .venv and install quadclimb with its test extras, at the pinned versions
+
+# Pins already in constraints.txt are kept where they still fit (uv reads the file as preferences),
+# so adding a dependency moves only what it must. --universal --python-version 3.10: one file for
+# every Python that pyproject.toml admits.
+lock: $(STAMP)  ## re-pin constraints.txt after a dependency change in pyproject.toml
+	$(PY) -m pip install --quiet uv==0.13.15
+	$(VENV)/bin/uv pip compile pyproject.toml --extra test --universal --python-version 3.10 \
+		--custom-compile-command 'make lock' --quiet -o constraints.txt
+
+check-install:  ## pip install . (not editable) into a fresh venv and run show + plan from outside the repo
+	bash scripts/check_install.sh
 
 demo: $(STAMP)  ## render the obstacles, plan the 4 cm step, replay the plan to out/step4cm_replay.gif
 	$(PY) scripts/demo.py

@@ -27,6 +27,7 @@ import yaml
 from quadclimb.config import load_terrain
 from quadclimb.highlevel.mdp import FootstepMDP
 from quadclimb.lowlevel.params import ControllerParams
+from quadclimb.resources import data_root
 from quadclimb.robot import LEG_NAMES
 
 
@@ -35,7 +36,9 @@ def crawl_tasks(plan_dir: Path, obstacle_ref: str) -> list[dict]:
     values = dict(plan["params"])
     pitch_weight = float(values.pop("pitch_weight"))
     params = ControllerParams.from_dict(values, plan_dir / "plan.json", pitch_weight=pitch_weight)
-    terrain = load_terrain(plan["obstacle"]["path"])
+    # Plans record shipped obstacles relative to the data root (resources.repo_relative); joining
+    # leaves an absolute path as it is.
+    terrain = load_terrain(data_root() / plan["obstacle"]["path"])
     mdp = FootstepMDP(terrain, params)
     tasks = []
     try:
