@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: help setup demo test bench clean lock check-install artifacts train-lowlevel labels value eval-lowlevel plans reproduce
+.PHONY: help setup demo lint test test-all bench clean lock check-install artifacts train-lowlevel labels value eval-lowlevel plans reproduce
 
 help:  ## list the targets
 	@grep -E '^[a-zA-Z_-]+:.*## ' $(MAKEFILE_LIST) | sed -E 's/:.*## /\t/' | expand -t 22
@@ -32,7 +32,14 @@ check-install:  ## pip install . (not editable) into a fresh venv and run show +
 demo: $(STAMP)  ## render the obstacles, plan the 4 cm step, replay the plan to out/step4cm_replay.gif
 	$(PY) scripts/demo.py
 
-test: $(STAMP)  ## run the test suite
+lint: $(STAMP)  ## ruff and the one-way layers contract (import-linter)
+	$(VENV)/bin/ruff check quadclimb tests scripts setup.py
+	$(VENV)/bin/lint-imports
+
+test: lint  ## lint, then every test not marked slow (what CI runs; a few minutes)
+	$(PY) -m pytest -q -m "not slow"
+
+test-all: lint  ## lint, then every test, the slow ones included
 	$(PY) -m pytest -q
 
 bench: $(STAMP)  ## run the benchmarks, writing bench/results.json

@@ -10,6 +10,7 @@ into place, so an interrupted run leaves either the old file or the new one, nev
 from __future__ import annotations
 
 import hashlib
+import io
 import json
 import os
 import shlex
@@ -105,8 +106,6 @@ def atomic_write_text(path: str | Path, text: str) -> Path:
 def atomic_save_npz(path: str | Path, **arrays: np.ndarray) -> Path:
     """`numpy.savez_compressed` through a temporary file. Arrays must be numeric or str (no
     object arrays: loading uses `allow_pickle=False`)."""
-    import io
-
     for name, value in arrays.items():
         if np.asarray(value).dtype == object:
             raise TypeError(f"array {name!r} has dtype object; artifacts never pickle")

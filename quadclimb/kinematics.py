@@ -25,7 +25,7 @@ from collections.abc import Sequence
 import numpy as np
 from scipy.linalg.lapack import dposv as _dposv
 
-from .robot import N_STATE, RobotModel, rpy_matrix
+from quadclimb.robot import N_STATE, RobotModel, load_robot, rpy_matrix
 
 N_LEGS = 4
 _EYE3 = np.eye(3)
@@ -104,10 +104,10 @@ class Kinematics:
         legs = robot.legs
         if len(legs) != N_LEGS:
             raise ValueError(f"expected {N_LEGS} legs, got {len(legs)}")
-        self.origins = np.stack([l.origins for l in legs])  # (4, 3 joints, 3)
-        self.rotations = np.stack([l.rotations for l in legs])  # (4, 3, 3, 3)
-        self.axes = np.stack([l.axes for l in legs])  # (4, 3, 3)
-        self.foot_offset = np.stack([l.foot_offset for l in legs])  # (4, 3)
+        self.origins = np.stack([leg.origins for leg in legs])  # (4, 3 joints, 3)
+        self.rotations = np.stack([leg.rotations for leg in legs])  # (4, 3, 3, 3)
+        self.axes = np.stack([leg.axes for leg in legs])  # (4, 3, 3)
+        self.foot_offset = np.stack([leg.foot_offset for leg in legs])  # (4, 3)
         self.foot_rotation = _foot_joint_rotations(robot)  # (4, 3, 3)
         self.K = _skew(self.axes)  # (4, 3, 3, 3): d/dq Rot(a, q) = K Rot
         self.K2 = self.K @ self.K
@@ -122,10 +122,10 @@ class Kinematics:
 
         # Masses and COMs: link k of a leg is the child of joint k (coxa, femur, tibia), then the
         # foot rigidly attached to the tibia.
-        m = np.array([[lk.mass for lk in l.links] for l in legs])  # (4, 3)
-        c = np.stack([np.stack([lk.com for lk in l.links]) for l in legs])  # (4, 3, 3)
-        m_foot = np.array([l.foot_link.mass for l in legs])
-        c_foot = np.stack([l.foot_link.com for l in legs])
+        m = np.array([[lk.mass for lk in leg.links] for leg in legs])  # (4, 3)
+        c = np.stack([np.stack([lk.com for lk in leg.links]) for leg in legs])  # (4, 3, 3)
+        m_foot = np.array([leg.foot_link.mass for leg in legs])
+        c_foot = np.stack([leg.foot_link.com for leg in legs])
         self.link_mass = m
         self.link_com = c
         self.foot_mass = m_foot
@@ -532,8 +532,6 @@ def nullspace_projector(phi: np.ndarray) -> np.ndarray:
 # --------------------------------------------------------------------------------------------
 def bench_kinematics(n: int = 2000, robot: RobotModel | None = None, seed: int = 0) -> dict[str, float]:
     """Median wall time (µs per call) of the hot-path functions at a random in-limit state."""
-    from .robot import load_robot
-
     robot = load_robot() if robot is None else robot
     kin = get_kinematics(robot)
     rng = np.random.default_rng(seed)

@@ -98,7 +98,7 @@ class RobotModel:
 
     @property
     def total_mass(self) -> float:
-        return self.body.mass + sum(l.mass for leg in self.legs for l in (*leg.links, leg.foot_link))
+        return self.body.mass + sum(link.mass for leg in self.legs for link in (*leg.links, leg.foot_link))
 
     @property
     def hip_positions(self) -> np.ndarray:
@@ -134,7 +134,7 @@ def load_robot(urdf_path: str | Path = DEFAULT_URDF) -> RobotModel:
     """Parse the robot URDF (cached: the model is immutable)."""
     path = Path(urdf_path).resolve()
     root = ET.parse(path).getroot()
-    links = {l.get("name"): l for l in root.findall("link")}
+    links = {link.get("name"): link for link in root.findall("link")}
     joints = {j.get("name"): j for j in root.findall("joint")}
 
     def origin(joint: ET.Element) -> tuple[np.ndarray, np.ndarray]:

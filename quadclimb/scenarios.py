@@ -18,6 +18,7 @@ The same seed gives the same scenario, whatever process draws it.
 from __future__ import annotations
 
 from dataclasses import dataclass
+
 import numpy as np
 
 from quadclimb.sim import World

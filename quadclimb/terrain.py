@@ -18,7 +18,6 @@ from typing import Any, Protocol
 
 import numpy as np
 
-
 # m: footprints are closed and grown by this much, so a point exactly on a box edge counts as on
 # the box even when the edge coordinate does not survive floating-point rounding (0.40 - 0.25).
 FOOTPRINT_TOLERANCE = 1e-12

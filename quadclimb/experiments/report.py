@@ -2,14 +2,21 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
+import matplotlib
 import numpy as np
 
 from quadclimb.artifacts import atomic_write_text
+from quadclimb.config import load_terrain
+from quadclimb.highlevel.plan_io import default_terrain_path, load_plan
 from quadclimb.robot import PACKAGE_ROOT
+from quadclimb.schema import read_data_file
+from quadclimb.terrain import Terrain
+
+matplotlib.use("Agg")  # headless
+import matplotlib.pyplot as plt  # noqa: E402  (after choosing the backend)
 
 LEARNING_CURVE = PACKAGE_ROOT / "configs" / "params" / "lowlevel.curve.csv"
 
@@ -62,13 +69,8 @@ def results_markdown(document: dict[str, Any]) -> str:
 
 def write_report(out: Path) -> list[Path]:
     """results.md and the plots beside results.json; returns the files written."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     out = Path(out)
-    document = json.loads((out / "results.json").read_text())
+    document = read_data_file(out / "results.json")
     cells = document["cells"]
     written = [atomic_write_text(out / "results.md", results_markdown(document))]
     methods = list(dict.fromkeys(c["method"] for c in cells))
@@ -121,12 +123,8 @@ def write_report(out: Path) -> list[Path]:
 
 def plot_top_view(out: Path, cell: dict[str, Any], plt) -> Path:
     """The footstep plan seen from above over the terrain's height map."""
-    from quadclimb.config import load_terrain
-    from quadclimb.highlevel.plan_io import default_terrain_path, load_plan
-    from quadclimb.terrain import Terrain
-
     plan_json = out / cell["plan"]
-    plan = json.loads(plan_json.read_text())
+    plan = read_data_file(plan_json)
     cfg = load_terrain(default_terrain_path(load_plan(plan_json)))
     terrain = Terrain.from_config(cfg)
     xs, ys = np.linspace(-0.2, 0.5, 141), np.linspace(-0.3, 0.3, 121)

@@ -23,13 +23,20 @@ from typing import Any, Callable
 import numpy as np
 
 from quadclimb.artifacts import atomic_write_text, provenance, sha256_file
+from quadclimb.baselines.rrt import RRTSettings, rrt_plan
 from quadclimb.config import dump_terrain, load_terrain
 from quadclimb.experiments.suites import MethodSpec, ObstacleSpec, Suite, step_terrain
+from quadclimb.highlevel.commands import run_fit_value
 from quadclimb.highlevel.features import FEATURE_NAMES
 from quadclimb.highlevel.mdp import PlannerSettings
-from quadclimb.highlevel.value import load_value
+from quadclimb.highlevel.plan_io import check_terrain, load_plan, write_plan
+from quadclimb.highlevel.planner import plan_footsteps
+from quadclimb.highlevel.replay import render_plan_gif, replay
+from quadclimb.highlevel.value import ValueFitError, load_value
 from quadclimb.lowlevel.params import load_params
-from quadclimb.robot import PACKAGE_ROOT
+from quadclimb.robot import PACKAGE_ROOT, load_robot, nominal_stance
+from quadclimb.schema import ConfigError, read_data_file
+from quadclimb.sim import SimSettings
 
 CONFIGS = PACKAGE_ROOT / "configs"
 SHIPPED_PARAMS = CONFIGS / "params" / "lowlevel.yaml"
@@ -45,11 +52,19 @@ def cell_dir(out: Path, obstacle: str, method: str) -> Path:
 class SuiteRun:
     """One run of a suite into `out` with `executor` (from `policy_search.make_executor`)."""
 
-    def __init__(self, suite: Suite, out: Path, executor, say: Callable[[str], None] = lambda s: None):
+    def __init__(
+        self,
+        suite: Suite,
+        out: Path,
+        executor,
+        say: Callable[[str], None] = lambda s: None,
+        on_cell: Callable[[int, int], None] | None = None,
+    ):
         self.suite = suite
         self.out = Path(out)
         self.executor = executor
         self.say = say
+        self.on_cell = on_cell  # on_cell(cells done, cells in the suite), after each cell (progress bars)
         self.params = load_params(SHIPPED_PARAMS)
         self.recomputed: list[tuple[str, str]] = []  # cells this run computed (not loaded)
 
@@ -67,12 +82,8 @@ class SuiteRun:
             return SHIPPED_VALUE
         path = self.out / "values" / f"{method.value.label()}.yaml"
         if not path.is_file():
-            from quadclimb.highlevel.commands import run_fit_value
-
             shipped = load_value(SHIPPED_VALUE, FEATURE_NAMES)
             path.parent.mkdir(parents=True, exist_ok=True)
-            from quadclimb.schema import ConfigError
-            from quadclimb.highlevel.value import ValueFitError
 
             spec = method.value
             command = (f"quadclimb fit-value --labels {SHIPPED_LABELS.relative_to(PACKAGE_ROOT)} --method {spec.method} "
@@ -91,7 +102,7 @@ class SuiteRun:
         path = cell_dir(self.out, obstacle, method) / CELL_FILE
         if not path.is_file():
             return None
-        cell = json.loads(path.read_text())
+        cell = read_data_file(path)
         spec = self.suite.obstacle(obstacle)
         # A cell made from another terrain file or method definition is stale.
         if cell.get("terrain_sha256") != sha256_file(self.terrain_path(spec)) or cell.get("method_spec") != _method_dict(self.suite.method(method)):
@@ -99,11 +110,6 @@ class SuiteRun:
         return cell
 
     def run_cell(self, obstacle: str, method_name: str, done: dict[tuple[str, str], dict]) -> dict[str, Any]:
-        from quadclimb.highlevel.plan_io import write_plan
-        from quadclimb.highlevel.replay import render_plan_gif
-        from quadclimb.highlevel.planner import plan_footsteps
-        from quadclimb.sim import SimSettings
-
         spec = self.suite.obstacle(obstacle)
         method = self.suite.method(method_name)
         terrain_path = self.terrain_path(spec)
@@ -114,8 +120,6 @@ class SuiteRun:
         extra: dict[str, Any] = {}
         start = time.perf_counter()
         if method.planner == "rrt":
-            from quadclimb.baselines.rrt import RRTSettings, rrt_plan
-
             budget = method.budget_s
             if budget is None:
                 reference = done[(obstacle, method.budget_of)]
@@ -163,10 +167,7 @@ class SuiteRun:
 
     def plan_metrics(self, plan_json: Path, result) -> dict[str, Any]:
         """What the issue asks of every cell, from the plan and its open-loop replays."""
-        from quadclimb.highlevel.plan_io import check_terrain, load_plan
-        from quadclimb.highlevel.replay import replay
-
-        plan = json.loads(plan_json.read_text())
+        plan = read_data_file(plan_json)
         steps = plan["footsteps"]
         margins = [s["min_support_margin_m"] for s in steps if s["min_support_margin_m"] is not None]
         metrics: dict[str, Any] = {
@@ -206,14 +207,14 @@ class SuiteRun:
                 self.say(f"[{k}/{len(cells)}] {obstacle} x {method}: {describe(cell)}")
             done[(obstacle, method)] = cell
             self.write_results(done)
+            if self.on_cell is not None:
+                self.on_cell(k, len(cells))
         max_height = self.max_height(done) if self.suite.max_height else None
         return self.write_results(done, max_height)
 
     def max_height(self, done: dict[tuple[str, str], dict]) -> dict[str, Any]:
         """Bisection on the step height: the tallest step the shipped controller climbs with
         the given method, to within the tolerance. Each probe is a cell (kept on resume)."""
-        from quadclimb.robot import load_robot, nominal_stance
-
         mh = self.suite.max_height
         probes = []
 

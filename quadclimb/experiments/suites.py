@@ -34,7 +34,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from quadclimb.config import resolve_obstacle
+from quadclimb.config import load_terrain, resolve_obstacle
 from quadclimb.schema import ConfigError, check_mapping, check_number, read_yaml_file
 
 SUITE_KIND = "bench_suite"
@@ -191,7 +191,6 @@ def _obstacles(entry: Any, index: int, file: Path) -> list[ObstacleSpec]:
                 else (file.parent / str(entry["obstacle"])).resolve()
         except ConfigError as error:
             raise ConfigError(file, f"{key}.obstacle", error.expected) from None
-        from quadclimb.config import load_terrain
 
         return [ObstacleSpec(load_terrain(path).name, "file", {}, path=path, methods=methods)]
     family = entry.get("family")

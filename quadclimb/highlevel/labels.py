@@ -29,7 +29,6 @@ import numpy as np
 
 from quadclimb.artifacts import read_artifact, write_artifact
 from quadclimb.config import TerrainConfig
-from quadclimb.schema import ConfigError, read_yaml_file
 from quadclimb.highlevel.features import FEATURE_NAMES
 from quadclimb.highlevel.mdp import FootAction, FootstepMDP, PlannerSettings, PlanState
 from quadclimb.highlevel.planner import ExpandJob, plan_footsteps, run_expand_jobs
@@ -37,6 +36,7 @@ from quadclimb.highlevel.value import ValueDataset
 from quadclimb.lowlevel.params import ControllerParams
 from quadclimb.parallel import Executor, SerialExecutor
 from quadclimb.robot import LEG_NAMES
+from quadclimb.schema import ConfigError, read_yaml_file
 
 LABELS_KIND = "footstep_labels"
 HAND_KIND = "footstep_hand_labels"

@@ -36,7 +36,6 @@ from quadclimb.robot import N_JOINTS, PACKAGE_ROOT, load_robot
 from quadclimb.schema import ConfigError
 from quadclimb.sim import CompactState, SimSettings
 
-
 PLAN_KIND = "footstep_plan"
 
 REQUIRED_PAYLOAD = (

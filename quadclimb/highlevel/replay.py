@@ -41,11 +41,21 @@ from pathlib import Path
 import numpy as np
 
 from quadclimb.config import TerrainConfig, load_terrain, resolve_obstacle
-from quadclimb.highlevel.plan_io import LoadedPlan, check_terrain, load_plan, wrong_terrain
+from quadclimb.highlevel.plan_io import (
+    LoadedPlan,
+    check_terrain,
+    load_plan,
+    wrong_terrain,
+)
 from quadclimb.kinematics import get_kinematics
 from quadclimb.media import mp4_writer, save_gif, save_mp4
 from quadclimb.robot import N_JOINTS, load_robot
-from quadclimb.scenarios import NoiseModel, apply_scenario, draw_scenario, nominal_scenario
+from quadclimb.scenarios import (
+    NoiseModel,
+    apply_scenario,
+    draw_scenario,
+    nominal_scenario,
+)
 from quadclimb.sim import World
 from quadclimb.success import climb_failures
 

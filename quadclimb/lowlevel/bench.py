@@ -13,11 +13,12 @@ import statistics
 import time
 from pathlib import Path
 
-
-from quadclimb.lowlevel.rollout import WorldPool, run_task_move
 from quadclimb.lowlevel.params import DEFAULT_INITIAL, ControllerParams
+from quadclimb.lowlevel.rollout import WorldPool, evaluate, run_task_move
 from quadclimb.lowlevel.tasks import load_tasks
+from quadclimb.parallel import make_executor
 from quadclimb.robot import PACKAGE_ROOT
+from quadclimb.scenarios import make_scenarios
 
 TASKS = PACKAGE_ROOT / "configs" / "lowlevel" / "tasks.yaml"
 
@@ -25,8 +26,6 @@ TASKS = PACKAGE_ROOT / "configs" / "lowlevel" / "tasks.yaml"
 def controller_overhead(params: ControllerParams = DEFAULT_INITIAL, tasks_path: Path = TASKS, repeats: int = 3) -> dict[str, float]:
     """Median over repeats of (wall in moves - wall in stepSimulation) / wall in stepSimulation,
     and the per-control-step costs behind it."""
-    from quadclimb.scenarios import make_scenarios
-
     tasks = load_tasks(tasks_path)
     scenario = make_scenarios(0, 1)[0]
     pool = WorldPool()
@@ -69,10 +68,6 @@ def controller_overhead(params: ControllerParams = DEFAULT_INITIAL, tasks_path: 
 
 
 def rollouts_per_second(workers: int, params: ControllerParams = DEFAULT_INITIAL, tasks_path: Path = TASKS, repeats: int = 3) -> float:
-    from quadclimb.lowlevel.rollout import evaluate
-    from quadclimb.parallel import make_executor
-    from quadclimb.scenarios import make_scenarios
-
     tasks = load_tasks(tasks_path)
     scenarios = make_scenarios(0, 2)
     rates = []

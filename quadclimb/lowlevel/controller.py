@@ -29,7 +29,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from quadclimb.kinematics import N_STATE, Kinematics, project_nullspace, support_jacobian, support_margin_grad
+from quadclimb.kinematics import (
+    N_STATE,
+    Kinematics,
+    project_nullspace,
+    support_jacobian,
+    support_margin_grad,
+)
 from quadclimb.lowlevel.params import ControllerParams
 from quadclimb.lowlevel.phases import ActiveTerms, PhaseTracker
 from quadclimb.lowlevel.potentials import (

@@ -30,6 +30,8 @@ from typing import Any
 
 import numpy as np
 
+from quadclimb import __version__
+from quadclimb.artifacts import read_artifact, write_artifact
 from quadclimb.schema import ConfigError
 
 ARTIFACT_KIND = "lowlevel_params"
@@ -253,9 +255,6 @@ def save_params(params: ControllerParams, path: str | Path, provenance: Mapping[
     hashes, package version; `quadclimb.artifacts.provenance()` builds one). The package version
     is filled in if the block lacks it.
     """
-    from quadclimb import __version__
-    from quadclimb.artifacts import write_artifact
-
     prov = dict(provenance)
     prov.setdefault("package_version", __version__)
     payload = {"params": params.to_dict(), "pitch_weight": float(params.pitch_weight)}
@@ -269,8 +268,6 @@ def read_params_artifact(path: str | Path) -> tuple[ControllerParams, dict[str, 
     version or kind, or a missing provenance block, and `ConfigError` for a bad parameter or an
     unknown top-level key; both print as one line naming the file and key.
     """
-    from quadclimb.artifacts import read_artifact
-
     document = read_artifact(path, ARTIFACT_KIND)
     for key in document:
         if key not in ("schema_version", "kind", "provenance", "params", "pitch_weight"):

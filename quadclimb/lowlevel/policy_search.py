@@ -20,8 +20,20 @@ from typing import Any
 
 import numpy as np
 
-from quadclimb.lowlevel.params import PARAM_NAMES, ControllerParams, log_scale_mask, lower_bounds, upper_bounds
-from quadclimb.lowlevel.rollout import Rollout, evaluate, objective, run_rollouts, success_rate
+from quadclimb.lowlevel.params import (
+    PARAM_NAMES,
+    ControllerParams,
+    log_scale_mask,
+    lower_bounds,
+    upper_bounds,
+)
+from quadclimb.lowlevel.rollout import (
+    Rollout,
+    evaluate,
+    objective,
+    run_rollouts,
+    success_rate,
+)
 from quadclimb.lowlevel.tasks import FootTask
 from quadclimb.parallel import Executor
 from quadclimb.scenarios import Scenario

@@ -19,7 +19,12 @@ from quadclimb.config import load_terrain
 from quadclimb.lowlevel.controller import ControllerSettings
 from quadclimb.lowlevel.move import MoveLimits, MoveOutcome, RewardWeights, move_foot
 from quadclimb.lowlevel.params import ControllerParams
-from quadclimb.lowlevel.tasks import FootTask, task_goal, task_start_feet, task_start_pose
+from quadclimb.lowlevel.tasks import (
+    FootTask,
+    task_goal,
+    task_start_feet,
+    task_start_pose,
+)
 from quadclimb.parallel import Executor
 from quadclimb.scenarios import Scenario, apply_scenario
 from quadclimb.sim import Snapshot, World

@@ -42,7 +42,15 @@ import numpy as np
 
 from quadclimb.config import load_terrain, resolve_obstacle
 from quadclimb.kinematics import get_kinematics, stance_ik
-from quadclimb.robot import FOOT_INDEX, LEG_NAMES, RobotModel, body_to_world_xy, load_robot, nominal_stance, rpy_matrix
+from quadclimb.robot import (
+    FOOT_INDEX,
+    LEG_NAMES,
+    RobotModel,
+    body_to_world_xy,
+    load_robot,
+    nominal_stance,
+    rpy_matrix,
+)
 from quadclimb.schema import ConfigError, check_mapping, check_number, read_yaml_file
 from quadclimb.terrain import Terrain
 

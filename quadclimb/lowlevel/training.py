@@ -18,16 +18,25 @@ from typing import Any
 
 import numpy as np
 
-from quadclimb.artifacts import ArtifactError, atomic_write_text, provenance, sha256_file
+from quadclimb.artifacts import (
+    ArtifactError,
+    atomic_write_text,
+    provenance,
+    sha256_file,
+)
 from quadclimb.lowlevel.params import ControllerParams, load_params, save_params
-from quadclimb.lowlevel.policy_search import Coordinates, SearchSettings, SearchState, hill_climb
+from quadclimb.lowlevel.policy_search import (
+    Coordinates,
+    SearchSettings,
+    SearchState,
+    hill_climb,
+)
 from quadclimb.lowlevel.rollout import evaluate, objective, success_rate
 from quadclimb.lowlevel.tasks import FootTask, load_tasks
 from quadclimb.media import save_learning_curve_png
 from quadclimb.parallel import Executor, make_executor
 from quadclimb.scenarios import make_scenarios
 from quadclimb.schema import ConfigError, read_data_file
-
 
 CHECKPOINT_KIND = "policy_search_checkpoint"
 LEARNING_CURVE_COLUMNS = ("iteration", "objective", "success_rate", "accepted", "candidates", "wall_s")

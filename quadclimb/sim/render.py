@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
-import numpy as np
-from quadclimb.sim.bullet import pybullet
 from dataclasses import dataclass
+
+import numpy as np
+
+from quadclimb.sim.bullet import pybullet
 
 
 @dataclass(frozen=True)

@@ -8,13 +8,18 @@ import weakref
 from collections.abc import Sequence
 
 import numpy as np
-from quadclimb.sim.bullet import pybullet
 
 from quadclimb.config import TerrainConfig
 from quadclimb.kinematics import stance_ik
 from quadclimb.robot import N_JOINTS, RobotModel, load_robot, nominal_stance, rpy_matrix
+from quadclimb.sim.bullet import pybullet
 from quadclimb.sim.render import Camera, default_camera, render_image
-from quadclimb.sim.settings import GROUND_HALF_EXTENT, GROUND_THICKNESS, STANDING_GAP, SimSettings
+from quadclimb.sim.settings import (
+    GROUND_HALF_EXTENT,
+    GROUND_THICKNESS,
+    STANDING_GAP,
+    SimSettings,
+)
 from quadclimb.sim.state import CompactState, Contacts, Snapshot
 from quadclimb.terrain import Terrain
 

@@ -64,7 +64,12 @@ Files: `save_value` / `load_value` write and read a `value_weights` YAML artifac
     diagnostics: {status: optimal, n_tuples: 400, n_satisfied: 400, bellman_rmse: 0.01}
     info: {solver: CLARABEL, solve_time_s: 0.01, ...}
 """
-from quadclimb.highlevel.value.dataset import BellmanRows, Transitions, ValueDataset, feature_scale
+from quadclimb.highlevel.value.dataset import (
+    BellmanRows,
+    Transitions,
+    ValueDataset,
+    feature_scale,
+)
 from quadclimb.highlevel.value.fit import (
     MARGIN_TOL,
     METHODS,

@@ -8,7 +8,6 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-
 _CONSTANT_RTOL = 1e-12  # a column whose std is below this fraction of its magnitude is constant
 _SAME_STATE_RTOL, _SAME_STATE_ATOL = 1e-9, 1e-12
 

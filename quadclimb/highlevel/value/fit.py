@@ -14,7 +14,12 @@ from typing import Any, NamedTuple
 import cvxpy as cp
 import numpy as np
 
-from quadclimb.highlevel.value.dataset import Transitions, ValueDataset, feature_scale, freeze_array
+from quadclimb.highlevel.value.dataset import (
+    Transitions,
+    ValueDataset,
+    feature_scale,
+    freeze_array,
+)
 
 METHODS = ("qp", "bellman", "td")
 MARGIN_TOL = 1e-7

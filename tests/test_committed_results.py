@@ -1,0 +1,129 @@
+"""The committed plans, labels and value fit are what today's code makes from the shipped
+artifacts, bit for bit: a refactor that changes a single servo target, a placement or a feature
+fails here. Planning from scratch takes minutes, so each plan is re-simulated footstep by footstep
+instead: from the plan's root, every recorded placement is run through the footstep MDP exactly
+as the planner ran it (each move from the previous move's CompactState), and the recorded servo
+targets, measured base positions, durations and rewards must come out identical. The search's
+choices themselves (features and V̂ ranking the beam) are covered by the labels check: features of
+real successor states must equal the labelled ones exactly."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from quadclimb.artifacts import read_artifact
+from quadclimb.config import load_terrain
+from quadclimb.highlevel.features import FEATURE_NAMES
+from quadclimb.highlevel.labels import load_labels
+from quadclimb.highlevel.mdp import FootstepMDP, PlannerSettings
+from quadclimb.highlevel.plan_io import default_terrain_path, load_plan
+from quadclimb.highlevel.value import fit_qp, load_value
+from quadclimb.lowlevel.params import ControllerParams, load_params
+from quadclimb.resources import data_root
+from quadclimb.schema import read_data_file
+
+ROOT = data_root()
+PLANS = sorted(p.parent for p in (ROOT / "results" / "plans").glob("*/plan.json"))
+CRAWL_SOURCES = sorted(p.parent for p in (ROOT / "results" / "crawl_sources").glob("*/plan.json"))
+SUITE_CELLS = sorted(p.parent for p in (ROOT / "results").glob("*/cells/*/plan.json"))
+
+
+def planner_settings(recorded: dict) -> PlannerSettings:
+    fields = {f.name for f in dataclasses.fields(PlannerSettings)}
+    assert set(recorded) == fields, "the plan's settings are not today's PlannerSettings fields"
+    values = {k: tuple(v) if isinstance(v, list) else v for k, v in recorded.items()}
+    return PlannerSettings(**values)
+
+
+def resimulate(plan_dir: Path) -> None:
+    """Run the plan's footsteps again and compare everything recorded."""
+    document = read_data_file(plan_dir / "plan.json")
+    settings = planner_settings(document["settings"])
+    recorded_params = dict(document["params"])
+    pitch_weight = recorded_params.pop("pitch_weight")
+    params = ControllerParams.from_dict(recorded_params, plan_dir / "plan.json", pitch_weight=pitch_weight)
+    has_trajectory = (plan_dir / "trajectory.npz").is_file()
+    if has_trajectory:
+        plan = load_plan(plan_dir / "plan.json")
+        terrain = load_terrain(default_terrain_path(plan))
+    else:  # suite cells keep their terrain under the suite's terrains/ folder
+        terrain = load_terrain(plan_dir.parent.parent / "terrains" / f"{document['obstacle']['name']}.yaml")
+    assert terrain.sha256 == document["obstacle"]["sha256"]
+    mdp = FootstepMDP(terrain, params, settings)
+    try:
+        state = mdp.root()
+        if has_trajectory:
+            assert state.compact == plan.initial_state, "the root state differs"
+        for k, step in enumerate(document["footsteps"]):
+            action = mdp.actions(state)[step["action_index"]]
+            assert list(action.target) == step["target"], f"footstep {k}: placement {action.target} != {step['target']}"
+            transition = mdp.step(state, action)
+            record = transition.info["record"]
+            assert record.status == step["status"], f"footstep {k}"
+            assert record.duration == step["duration_s"] and transition.reward == step["reward"], f"footstep {k}"
+            if has_trajectory:
+                start, stop = step["control_rows"]
+                np.testing.assert_array_equal(record.outcome.targets, plan.arrays["q_target"][start:stop], err_msg=f"footstep {k}")
+                np.testing.assert_array_equal(record.outcome.base_positions, plan.arrays["base_pos"][start:stop], err_msg=f"footstep {k}")
+            state = transition.state
+        final = document["final_state"]
+        np.testing.assert_array_equal(state.omega[:3], final["base_pos"])
+        np.testing.assert_array_equal(state.feet, final["feet"])
+    finally:
+        mdp.close()
+
+
+@pytest.mark.parametrize("plan_dir", PLANS + CRAWL_SOURCES, ids=lambda p: f"{p.parent.name}/{p.name}")
+def test_committed_plan_is_reproduced_bit_for_bit(plan_dir):
+    resimulate(plan_dir)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("plan_dir", SUITE_CELLS, ids=lambda p: f"{p.parent.parent.name}/{p.name}")
+def test_committed_suite_cell_footsteps_are_reproduced(plan_dir):
+    resimulate(plan_dir)
+
+
+def test_there_are_committed_plans_to_check():
+    assert len(PLANS) >= 5 and len(CRAWL_SOURCES) >= 3 and len(SUITE_CELLS) >= 18
+
+
+def test_labels_are_reproduced_for_the_first_states():
+    """The demonstration's first two states: every labelled move (the optimal one and each
+    suboptimal alternative) run again gives the same reward and the same successor features."""
+    path = ROOT / "configs" / "labels" / "step2_6cm.yaml"
+    document = read_artifact(path, "footstep_labels")
+    prov = document["provenance"]
+    settings = planner_settings(prov["planner_settings"])
+    params = load_params(ROOT / prov["configs"]["params"]["path"])
+    terrain = load_terrain(ROOT / prov["configs"]["obstacle"]["path"])
+    mdp = FootstepMDP(terrain, params, settings)
+    try:
+        state = mdp.root()
+        for labelled in document["states"][:2]:
+            np.testing.assert_array_equal(mdp.features(state), labelled["phi"])
+            grid = {tuple(a.offset): a for a in mdp.actions(state)}
+            for sub in labelled["suboptimal"]:
+                action = grid.get(tuple(sub["offset"])) or mdp.placements(state, [tuple(sub["offset"])])[0]
+                transition = mdp.step(state, action)
+                assert transition.reward == sub["reward"], sub["rule"]
+                np.testing.assert_array_equal(mdp.features(transition.state), sub["phi_next"])
+            best = mdp.step(state, grid[tuple(labelled["optimal"]["offset"])])
+            assert best.reward == labelled["optimal"]["reward"]
+            np.testing.assert_array_equal(mdp.features(best.state), labelled["optimal"]["phi_next"])
+            state = best.state
+    finally:
+        mdp.close()
+
+
+def test_value_fit_is_reproduced_from_the_labels():
+    data, _ = load_labels(ROOT / "configs" / "labels" / "step2_6cm.yaml")
+    shipped = load_value(ROOT / "configs" / "params" / "value.yaml", FEATURE_NAMES)
+    refit = fit_qp(data, alpha=shipped.alpha, beta=shipped.beta, gamma=shipped.gamma)
+    # An interior-point solver's answer, to its tolerance (not bit for bit).
+    np.testing.assert_allclose(refit.theta, shipped.theta, rtol=1e-6, atol=1e-9)
+    assert refit.n_satisfied == shipped.n_satisfied
