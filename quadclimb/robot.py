@@ -100,11 +100,6 @@ class RobotModel:
     def total_mass(self) -> float:
         return self.body.mass + sum(link.mass for leg in self.legs for link in (*leg.links, leg.foot_link))
 
-    @property
-    def hip_positions(self) -> np.ndarray:
-        """(4, 3) hip-yaw axis positions in the body frame."""
-        return np.stack([leg.origins[0] for leg in self.legs])
-
 
 def _floats(text: str | None, n: int, default: float = 0.0) -> np.ndarray:
     if text is None:

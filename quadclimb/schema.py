@@ -25,6 +25,7 @@ from __future__ import annotations
 import difflib
 import json
 import math
+import numbers
 import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -51,14 +52,58 @@ class ConfigError(Exception):
         super().__init__(f"{self.file}: {self.key}: expected {self.expected}")
 
 
-def check_number(value: Any, file: str | os.PathLike, key: str, low: float | None = None, high: float | None = None) -> float:
-    """`value` as a finite float (bools refused), optionally within [low, high], else one
-    ConfigError line."""
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise ConfigError(file, key, f"a finite number, got {value!r}")
-    if (low is not None and value < low) or (high is not None and value > high):
-        raise ConfigError(file, key, f"a number in [{low}, {high}], got {value!r}")
-    return float(value)
+def is_number(value: Any) -> bool:
+    """The one rule for "a number" in any config or artifact: a finite real, never a bool (Python
+    counts bools as ints, and YAML 1.1 reads yes/no/on/off as bools: `rho3: true` is a mistake,
+    not 1.0). numpy scalars count."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (numbers.Real, np.integer, np.floating)):
+        return False
+    return math.isfinite(float(value))
+
+
+def number_range(low: float | None = None, high: float | None = None, high_open: bool = False) -> str:
+    """How a range reads in a message: "", " >= 0", " in [0, 1)"."""
+    if high is None:
+        return "" if low is None else f" >= {low}"
+    return f" in [{low if low is not None else '-inf'}, {high}{')' if high_open else ']'}"
+
+
+def check_number(
+    value: Any,
+    file: str | os.PathLike,
+    key: str,
+    low: float | None = None,
+    high: float | None = None,
+    *,
+    high_open: bool = False,
+    allow_null: bool = False,
+) -> float | None:
+    """`value` as a float (`is_number`), optionally in [low, high] (or [low, high)), else one
+    ConfigError line saying "a finite number >= 0, got ..."; None passes when `allow_null`."""
+    if value is None and allow_null:
+        return None
+    expected = f"a finite number{number_range(low, high, high_open)}{' or null' if allow_null else ''}"
+    if not is_number(value):
+        raise ConfigError(file, key, f"{expected}, got {value!r}")
+    v = float(value)
+    if (low is not None and v < low) or (high is not None and (v > high or (high_open and v >= high))):
+        raise ConfigError(file, key, f"{expected}, got {v!r}")
+    return v
+
+
+def check_keys(value: Any, file: str | os.PathLike, key: str, allowed: Sequence[str], required: Sequence[str] = ()) -> dict[str, Any]:
+    """`value` as a mapping whose keys are all in `allowed` and include `required`, else one
+    ConfigError line naming the first unknown or missing key."""
+    if not isinstance(value, Mapping):
+        raise ConfigError(file, key or "<top level>", f"a mapping with keys {', '.join(allowed)}")
+    prefix = f"{key}." if key else ""
+    for k in value:
+        if k not in allowed:
+            raise ConfigError(file, f"{prefix}{k}", f"no such key (known: {', '.join(allowed)})")
+    for k in required:
+        if k not in value:
+            raise ConfigError(file, f"{prefix}{k}", "this key to be present")
+    return dict(value)
 
 
 def check_mapping(value: Any, file: str | os.PathLike, key: str, allowed: set[str]) -> dict[str, Any]:
@@ -117,8 +162,7 @@ class Checker:
     def number(self, value: Any, key: str, *, positive: bool = False) -> float:
         what = "a positive finite number" if positive else "a finite number"
         # bool is an int subclass in Python and YAML 1.1 reads yes/no/on/off as bools: refuse.
-        is_number = isinstance(value, (int, float, np.integer, np.floating))
-        if isinstance(value, (bool, np.bool_)) or not is_number:
+        if isinstance(value, (bool, np.bool_)) or not isinstance(value, (numbers.Real, np.integer, np.floating)):
             hint = ""
             if isinstance(value, str):
                 try:

@@ -9,7 +9,6 @@ import yaml
 from scipy.optimize import minimize
 
 from quadclimb.artifacts import ArtifactError
-from quadclimb.schema import ConfigError
 from quadclimb.highlevel.value import (
     Transitions,
     ValueDataset,
@@ -26,6 +25,7 @@ from quadclimb.highlevel.value import (
     value_fit_from_dict,
     value_fit_to_dict,
 )
+from quadclimb.schema import ConfigError
 
 GAMMA = 0.9
 THETA_TRUE = np.array([2.0, -1.0, 0.8, 0.5])  # last weight on the constant bias feature
@@ -208,7 +208,7 @@ def test_unbounded_problem_raises_clear_error(data):
 
 @pytest.mark.parametrize(
     "kwargs, match",
-    [({"alpha": -1.0}, "alpha"), ({"gamma": 1.0}, r"gamma: expected a number in \[0.0, 1.0\)"),
+    [({"alpha": -1.0}, "alpha"), ({"gamma": 1.0}, r"gamma: expected a finite number in \[0.0, 1.0\)"),
      ({"beta": float("nan")}, "beta: expected a finite number")],
 )  # fmt: skip
 def test_bad_weights_rejected(data, kwargs, match):

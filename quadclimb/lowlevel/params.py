@@ -21,8 +21,6 @@ pitch_weight: 0.0
 
 from __future__ import annotations
 
-import math
-import numbers
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -32,7 +30,7 @@ import numpy as np
 
 from quadclimb import __version__
 from quadclimb.artifacts import read_artifact, write_artifact
-from quadclimb.schema import ConfigError
+from quadclimb.schema import ConfigError, is_number
 
 ARTIFACT_KIND = "lowlevel_params"
 
@@ -187,11 +185,9 @@ def _problem(name: str, value: Any) -> str | None:
     counts it as a number: `rho3: true` in a file is a mistake, not 1.0."""
     is_int_param = name in INT_PARAMS
     expected = "an integer >= 0 (control steps)" if is_int_param else "a finite number >= 0"
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+    if not is_number(value) or float(value) < 0.0:
         return expected
     fvalue = float(value)
-    if not math.isfinite(fvalue) or fvalue < 0.0:
-        return expected
     if is_int_param and fvalue != int(fvalue):
         return expected
     return None

@@ -20,6 +20,7 @@ from quadclimb.highlevel.value.dataset import (
     feature_scale,
     freeze_array,
 )
+from quadclimb.schema import ConfigError, check_number
 
 METHODS = ("qp", "bellman", "td")
 MARGIN_TOL = 1e-7
@@ -174,13 +175,11 @@ def _fit_from_theta(
 
 
 def _check_number(name: str, value: Any, lo: float, hi: float = math.inf, hi_open: bool = False) -> float:
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real) or not math.isfinite(float(value)):
-        raise ValueError(f"{name}: expected a finite number, got {value!r}")
-    v = float(value)
-    if v < lo or v > hi or (hi_open and v >= hi):
-        interval = f"[{lo}, {hi})" if hi_open else f"[{lo}, {hi}]"
-        raise ValueError(f"{name}: expected a number in {interval}, got {v}")
-    return v
+    """A weight passed in code (not read from a file): ValueError with `schema`'s rule and words."""
+    try:
+        return check_number(value, "<argument>", name, lo, None if hi == math.inf else hi, high_open=hi_open)
+    except ConfigError as error:
+        raise ValueError(f"{name}: expected {error.expected}") from None
 
 
 def _check_weights(alpha: Any, beta: Any, gamma: Any) -> tuple[float, float, float]:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import numbers
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -13,7 +12,7 @@ import numpy as np
 from quadclimb import __version__
 from quadclimb.artifacts import read_artifact, write_artifact
 from quadclimb.highlevel.value.fit import METHODS, ValueFit
-from quadclimb.schema import ConfigError
+from quadclimb.schema import ConfigError, check_keys, check_number, is_number
 
 ARTIFACT_KIND = "value_weights"
 
@@ -68,36 +67,15 @@ def value_fit_to_dict(fit: ValueFit, feature_names: Sequence[str]) -> dict[str, 
     }
 
 
-def _is_number(value: Any) -> bool:
-    return not isinstance(value, bool) and isinstance(value, numbers.Real) and math.isfinite(float(value))
-
-
 def _exact_keys(d: Any, keys: Sequence[str], source: str | Path, where: str) -> Mapping[str, Any]:
-    if not isinstance(d, Mapping):
-        raise ConfigError(source, where or "<top level>", f"a mapping with keys {', '.join(keys)}")
-    prefix = f"{where}." if where else ""
-    for key in d:
-        if key not in keys:
-            raise ConfigError(source, f"{prefix}{key}", f"no such key (known: {', '.join(keys)})")
-    for key in keys:
-        if key not in d:
-            raise ConfigError(source, f"{prefix}{key}", "this key to be present")
-    return d
+    return check_keys(d, source, where, keys, required=keys)
 
 
 def _number(d: Mapping[str, Any], key: str, source: str | Path, where: str, lo: float = -math.inf, hi: float = math.inf,
             hi_open: bool = False, optional: bool = False) -> float | None:  # fmt: skip
-    value = d[key]
-    if value is None and optional:
-        return None
-    interval = "" if (lo, hi) == (-math.inf, math.inf) else (f" in [{lo}, {hi})" if hi_open else f" >= {lo}")
-    expected = f"a finite number{interval}{' or null' if optional else ''}"
-    if not _is_number(value):
-        raise ConfigError(source, f"{where}{key}", f"{expected}, got {value!r}")
-    v = float(value)
-    if v < lo or v > hi or (hi_open and v >= hi):
-        raise ConfigError(source, f"{where}{key}", f"{expected}, got {v!r}")
-    return v
+    low = None if lo == -math.inf else lo
+    high = None if hi == math.inf else hi
+    return check_number(d[key], source, f"{where}{key}", low, high, high_open=hi_open, allow_null=optional)
 
 
 def _named_vector(
@@ -117,7 +95,7 @@ def _named_vector(
         if n not in d:
             raise ConfigError(source, f"{key}.{n}", f"a {what} for this feature (missing)")
         v = d[n]
-        if not _is_number(v) or (positive and float(v) <= 0.0):
+        if not is_number(v) or (positive and float(v) <= 0.0):
             raise ConfigError(source, f"{key}.{n}", f"a finite number{' > 0' if positive else ''}, got {v!r}")
         values.append(float(v))
     return np.array(values), names
@@ -165,7 +143,7 @@ def value_fit_from_dict(
     if not isinstance(info, Mapping):
         raise ConfigError(source, "info", "a mapping of plain scalars")
     for k, v in info.items():
-        if not (isinstance(v, (str, bool)) or _is_number(v)):
+        if not (isinstance(v, (str, bool)) or is_number(v)):
             raise ConfigError(source, f"info.{k}", f"a string, boolean or finite number, got {v!r}")
     return ValueFit(
         theta, scale, method, alpha, beta, gamma, delta, None, n_tuples, n_satisfied, bellman_rmse, status,
