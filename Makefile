@@ -63,7 +63,7 @@ eval-lowlevel: $(STAMP)  ## shipped vs initial parameters on the held-out moves 
 
 labels: $(STAMP)  ## demonstration + suboptimal footsteps on the 2.6 cm step -> configs/labels/step2_6cm.yaml
 	$(QC) label-footsteps --obstacle step2_6cm --params configs/params/lowlevel.yaml \
-		--out configs/labels/step2_6cm.yaml --workers 2 --width 10
+		--out configs/labels/step2_6cm.yaml --workers 2 --beam-width 10
 
 value: $(STAMP)  ## the QP of eq. 10 on those labels -> configs/params/value.yaml
 	$(QC) fit-value --labels configs/labels/step2_6cm.yaml --method qp --alpha 0.001 --beta 1 --gamma 0.9 \

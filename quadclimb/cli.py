@@ -1,18 +1,58 @@
 """The `quadclimb` command line. Each command parses its options, calls one library function, and
-prints. Bad input (a config or artifact that does not validate) is one line on stderr naming the
-file, the key and what was expected, and exit code 2 — never a traceback."""
+prints. The conventions every command follows (issue 9):
+
+- shared options are spelled once, in `quadclimb.cli_options` (`--out/-o`, `--obstacle`,
+  `--params`, `--gif PATH`, `--noise-seed`, `--workers`, `--beam-width`, `--quiet`);
+- results go to stdout; progress bars (`quadclimb.progress`) and messages to stderr;
+- bad input (a config or artifact that does not validate) is one line on stderr naming the
+  file, the key and what was expected, and exit code 2, never a traceback;
+- a long command interrupted by Ctrl-C or SIGTERM shuts its workers down, keeps what it
+  finished, says so in one line and exits 130 (`interruptible`);
+- an artifact records the command that made it with every option spelled out and no absolute
+  path of a shipped file (`_command_line`).
+"""
 
 from __future__ import annotations
 
 import contextlib
+import os
+import shlex
+import signal
 from pathlib import Path
-from typing import Annotated, Iterator, Optional
+from typing import Annotated, Any, Iterator, Optional
 
 import typer
 
 from quadclimb.artifacts import ArtifactError
+from quadclimb.checks import check_file
+from quadclimb.cli_options import (
+    DEFAULT_WORKERS,
+    BeamWidthOption,
+    GifOption,
+    NoiseSeedOption,
+    ObstacleOption,
+    OptionalObstacleOption,
+    OutOption,
+    ParamsOption,
+    QuietOption,
+    WorkersOption,
+)
+from quadclimb.experiments.report import write_report
+from quadclimb.experiments.runner import SuiteRun
+from quadclimb.experiments.suites import load_suite
+from quadclimb.highlevel.commands import planner_settings, run_fit_value, run_label_footsteps, run_plan
+from quadclimb.highlevel.replay import format_report, replay_plan_file
+from quadclimb.highlevel.value import ValueFitError
+from quadclimb.lowlevel.inspect import describe_outcome, run_single_move
+from quadclimb.lowlevel.params import load_params
+from quadclimb.lowlevel.policy_search import SearchSettings
+from quadclimb.lowlevel.tasks import load_tasks
+from quadclimb.lowlevel.training import TrainingRun, evaluate_params, train
+from quadclimb.media import MediaDependencyError, render_start_pose
+from quadclimb.parallel import make_executor
+from quadclimb.progress import progress_bars
+from quadclimb.resources import configs_dir, repo_relative
 from quadclimb.schema import ConfigError
-from quadclimb.robot import PACKAGE_ROOT
 
 app = typer.Typer(
     help="Learned quadruped obstacle negotiation on PyBullet (Lee, Shen, Yu, Singh, Ng).",
@@ -21,16 +61,17 @@ app = typer.Typer(
     pretty_exceptions_enable=False,
 )
 
+EXIT_FAILED = 1  # the command ran and its result is a failure (no climb, a fit that failed, ...)
 EXIT_BAD_INPUT = 2
+EXIT_INTERRUPTED = 130
 
-ObstacleOption = Annotated[
-    str,
-    typer.Option(
-        "--obstacle",
-        "-o",
-        help="Terrain YAML: a path, or the name of a shipped obstacle (`step4cm` or `step4cm.yaml`).",
-    ),
-]
+CONFIGS = configs_dir()
+DEFAULT_TASKS = CONFIGS / "lowlevel" / "tasks.yaml"
+DEFAULT_HELDOUT = CONFIGS / "lowlevel" / "heldout.yaml"
+DEFAULT_INITIAL_PARAMS = CONFIGS / "params" / "lowlevel_initial.yaml"
+DEFAULT_PARAMS = CONFIGS / "params" / "lowlevel.yaml"
+DEFAULT_LABELS = CONFIGS / "labels" / "step2_6cm.yaml"
+DEFAULT_VALUE = CONFIGS / "params" / "value.yaml"
 
 
 @contextlib.contextmanager
@@ -43,13 +84,68 @@ def bad_input_exits() -> Iterator[None]:
         raise typer.Exit(EXIT_BAD_INPUT) from None
 
 
+def _raise_interrupt(signum: int, frame: Any) -> None:  # noqa: ARG001 - signal handler signature
+    raise KeyboardInterrupt
+
+
+@contextlib.contextmanager
+def interruptible(kept: str) -> Iterator[None]:
+    """Run a long command's work: SIGTERM (a kill, a CI timeout) is treated like Ctrl-C, so the
+    work's `finally` and `with` blocks shut the worker processes down; either one then ends the
+    command with one line saying what was kept and exit code 130. An interrupt that carries a
+    `kept` attribute (the planner's partial plan, say) says that instead of `kept`."""
+    previous = signal.signal(signal.SIGTERM, _raise_interrupt)
+    try:
+        yield
+    except KeyboardInterrupt as stop:
+        typer.echo(f"interrupted: {getattr(stop, 'kept', None) or kept}", err=True)
+        raise typer.Exit(EXIT_INTERRUPTED) from None
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _spelled(value: Any) -> str:
+    """An option value as the recorded command spells it: paths relative to the repository (or
+    the working directory), so no artifact names this machine's folders for a shipped file."""
+    if isinstance(value, Path) or (isinstance(value, str) and os.path.isabs(value)):
+        return repo_relative(value)
+    return str(value)
+
+
+def _command_line(ctx: typer.Context) -> str:
+    """The running command with every option spelled out, defaults included, so an artifact
+    records exactly what made it (sys.argv would hide the defaults)."""
+    words = ["quadclimb", ctx.info_name or ""]
+    for param in ctx.command.params:
+        opts = getattr(param, "opts", None)
+        if not opts or not opts[0].startswith("-") or param.name not in ctx.params:
+            continue  # arguments and unset parameters
+        value = ctx.params[param.name]
+        flag = max(opts, key=len)
+        if getattr(param, "is_flag", False):
+            if value:
+                words.append(flag)
+        elif value is not None:
+            values = value if isinstance(value, (tuple, list)) else (value,)
+            words += [flag, *(_spelled(v) for v in values)]
+    return shlex.join(words)
+
+
+def _default_params() -> Path:
+    """The shipped trained parameters, or the hand-set initial ones before any training."""
+    return DEFAULT_PARAMS if DEFAULT_PARAMS.exists() else DEFAULT_INITIAL_PARAMS
+
+
+def _shipped(path: Path) -> str:
+    """How `--help` shows a shipped default file: repository-relative."""
+    return repo_relative(path)
+
+
 @app.command()
 def check(
     files: Annotated[list[Path], typer.Argument(help="Config or artifact files to validate.")],
 ) -> None:
     """Validate config files (terrains, parameter files, task lists, ...) and say which are bad."""
-    from quadclimb.checks import check_file
-
     bad = 0
     for path in files:
         try:
@@ -66,215 +162,188 @@ def check(
 @app.command()
 def show(
     obstacle: ObstacleOption,
-    out: Annotated[Path, typer.Option(help="PNG file to write.")] = Path("obstacle.png"),
+    out: OutOption = Path("obstacle.png"),
     width: Annotated[int, typer.Option(help="Image width in pixels.", min=64, max=4096)] = 640,
     height: Annotated[int, typer.Option(help="Image height in pixels.", min=64, max=4096)] = 480,
 ) -> None:
-    """Render a terrain with the robot standing at its start pose (headless TinyRenderer)."""
-    from quadclimb.media import render_start_pose
+    """Render a terrain with the robot standing at its start pose (headless TinyRenderer).
 
+    --out is the PNG file to write."""
     with bad_input_exits():
         written = render_start_pose(obstacle, out, width=width, height=height)
     typer.echo(f"wrote {written}")
 
 
-CONFIGS = PACKAGE_ROOT / "configs"
-DEFAULT_TASKS = CONFIGS / "lowlevel" / "tasks.yaml"
-DEFAULT_HELDOUT = CONFIGS / "lowlevel" / "heldout.yaml"
-DEFAULT_INITIAL_PARAMS = CONFIGS / "params" / "lowlevel_initial.yaml"
-DEFAULT_PARAMS = CONFIGS / "params" / "lowlevel.yaml"
-EXIT_INTERRUPTED = 130
-
-
-@contextlib.contextmanager
-def terminate_as_interrupt() -> Iterator[None]:
-    """Treat SIGTERM (a kill, a CI timeout) like Ctrl-C while a long command runs, so its
-    `finally` blocks run: the checkpoint already on disk stays, and the worker processes are
-    shut down instead of being left running without their parent."""
-    import signal
-
-    def raise_interrupt(signum, frame):  # noqa: ARG001 - signal handler signature
-        raise KeyboardInterrupt
-
-    previous = signal.signal(signal.SIGTERM, raise_interrupt)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, previous)
-
-
-def _command_line(ctx: typer.Context) -> str:
-    """The running command with every option spelled out, defaults included, so an artifact
-    records exactly what made it (sys.argv would hide the defaults)."""
-    import shlex
-
-    words = ["quadclimb", ctx.info_name or ""]
-    for param in ctx.command.params:
-        opts = getattr(param, "opts", None)
-        if not opts or not opts[0].startswith("-") or param.name not in ctx.params:
-            continue  # arguments and unset parameters
-        value = ctx.params[param.name]
-        flag = max(opts, key=len)
-        if getattr(param, "is_flag", False):
-            if value:
-                words.append(flag)
-        elif value is not None:
-            values = value if isinstance(value, (tuple, list)) else (value,)
-            words += [flag, *(str(v) for v in values)]
-    return shlex.join(words)
-
-
-def _default_params() -> Path:
-    """The shipped trained parameters, or the hand-set initial ones before any training."""
-    return DEFAULT_PARAMS if DEFAULT_PARAMS.exists() else DEFAULT_INITIAL_PARAMS
-
-
 @app.command("train-lowlevel")
 def train_lowlevel(
     ctx: typer.Context,
-    tasks: Annotated[Path, typer.Option(help="Single-foot training tasks (YAML).")] = DEFAULT_TASKS,
-    initial: Annotated[Path, typer.Option(help="Parameters the search starts from.")] = DEFAULT_INITIAL_PARAMS,
+    tasks: Annotated[Path, typer.Option(help="Single-foot training tasks (YAML).", show_default=_shipped(DEFAULT_TASKS))] = DEFAULT_TASKS,
+    initial: Annotated[
+        Path, typer.Option(help="Parameters the search starts from.", show_default=_shipped(DEFAULT_INITIAL_PARAMS))
+    ] = DEFAULT_INITIAL_PARAMS,
     scenarios: Annotated[int, typer.Option(help="PEGASUS scenarios (frozen noise draws) per task.", min=1)] = 3,
     iterations: Annotated[int, typer.Option(help="Hill-climbing iterations.", min=0)] = 20,
     coords: Annotated[int, typer.Option(help="Parameters perturbed (+/-) per iteration.", min=1, max=20)] = 6,
-    workers: Annotated[int, typer.Option(help="Worker processes for rollouts (results do not depend on it).", min=1)] = 1,
+    workers: WorkersOption = DEFAULT_WORKERS,
     seed: Annotated[int, typer.Option(help="Seeds the scenarios and the search's random choices.")] = 0,
-    out: Annotated[Path, typer.Option(help="Final parameters; checkpoint and learning curve go beside it.")] = Path("runs/lowlevel.yaml"),
+    out: OutOption = Path("runs/lowlevel.yaml"),
     resume: Annotated[bool, typer.Option(help="Continue from the checkpoint beside --out.")] = False,
-    pitch_weight: Annotated[Optional[float], typer.Option(help="Override the initial file's pitch term (DESIGN.md deviation; 0 = paper).", min=0.0)] = None,
+    pitch_weight: Annotated[
+        Optional[float], typer.Option(help="Override the initial file's pitch term (DESIGN.md deviation; 0 = paper).", min=0.0)
+    ] = None,
+    quiet: QuietOption = False,
 ) -> None:
-    """PEGASUS policy search over the 20 low-level parameters (paper section III-A)."""
-    from quadclimb.lowlevel.policy_search import SearchSettings
-    from quadclimb.lowlevel.training import TrainingRun, train
+    """PEGASUS policy search over the 20 low-level parameters (paper section III-A).
 
+    --out is the final parameter file; its checkpoint and learning curve go beside it. An
+    interrupted run keeps every finished iteration in the checkpoint (continue with --resume)."""
     settings = SearchSettings(iterations=iterations, coords_per_iteration=coords)
     run = TrainingRun(out)
-    with bad_input_exits():
-        with typer.progressbar(length=iterations, label="policy search", show_pos=True) as bar:
+    with interruptible(f"finished iterations are kept in {run.checkpoint}; rerun with --resume"), bad_input_exits():
+        with progress_bars(quiet) as bars:
+            search = bars.add("iterations", total=iterations)
+            rollouts = bars.add("rollouts")
 
-            def progress(state) -> None:
-                bar.label = f"objective {state.objective:8.3f}  reached {100 * state.success_rate:5.1f}%"
-                done = state.iteration - bar.pos
-                if done > 0:
-                    bar.update(done)
+            def on_iteration(state) -> None:
+                search.update(completed=state.iteration)
+                search.note(objective=f"objective {state.objective:.3f}", reached=f"reached {100 * state.success_rate:.1f}%")
 
-            try:
-                with terminate_as_interrupt():
-                    state = train(
-                        tasks, initial, out, scenarios, seed, workers, settings, resume, pitch_weight, progress,
-                        command=_command_line(ctx),
-                    )
-            except KeyboardInterrupt:
-                typer.echo(f"\ninterrupted: finished iterations are kept in {run.checkpoint}; rerun with --resume", err=True)
-                raise typer.Exit(EXIT_INTERRUPTED) from None
+            state = train(
+                tasks,
+                initial,
+                out,
+                scenarios,
+                seed,
+                workers,
+                settings,
+                resume,
+                pitch_weight,
+                on_iteration,
+                command=_command_line(ctx),
+                on_rollouts=rollouts,
+            )
     typer.echo(f"objective {state.objective:.4f}, moves reached {100 * state.success_rate:.1f}% after {state.iteration} iterations")
     typer.echo(f"wrote {out}, {run.curve_csv}, {run.curve_png}")
 
 
 @app.command("eval-lowlevel")
 def eval_lowlevel(
-    tasks: Annotated[Path, typer.Option(help="Single-foot tasks (YAML).")] = DEFAULT_HELDOUT,
-    params: Annotated[Optional[Path], typer.Option(help="Parameter file (default: the shipped trained one).")] = None,
+    tasks: Annotated[Path, typer.Option(help="Single-foot tasks (YAML).", show_default=_shipped(DEFAULT_HELDOUT))] = DEFAULT_HELDOUT,
+    params: ParamsOption = None,
     scenarios: Annotated[int, typer.Option(help="Noise scenarios per task.", min=1)] = 5,
     seed: Annotated[int, typer.Option(help="Seeds the scenarios (use one the search did not).")] = 1000,
-    workers: Annotated[int, typer.Option(help="Worker processes.", min=1)] = 1,
+    workers: WorkersOption = DEFAULT_WORKERS,
     pitch_weight: Annotated[Optional[float], typer.Option(help="Override the file's pitch term.", min=0.0)] = None,
+    min_success: Annotated[float, typer.Option(help="Exit 1 when the fraction of moves reached is below this.", min=0.0, max=1.0)] = 0.0,
+    quiet: QuietOption = False,
 ) -> None:
-    """Success rate and mean reward of a parameter file on a task set."""
-    from quadclimb.lowlevel.params import ControllerParams, load_params
-    from quadclimb.lowlevel.tasks import load_tasks
-    from quadclimb.lowlevel.training import evaluate_params
-    from quadclimb.parallel import make_executor
-
-    with bad_input_exits():
+    """Success rate and mean reward of a parameter file on a task set; exit 1 below --min-success."""
+    chosen = params or _default_params()
+    with interruptible("nothing to keep (eval-lowlevel writes no file); rerun it"), bad_input_exits():
         task_list = load_tasks(tasks)
-        chosen = params or _default_params()
-        p = load_params(chosen)
-    if pitch_weight is not None:
-        p = ControllerParams.from_vector(p.to_vector(), pitch_weight=pitch_weight)
-    with make_executor(workers) as executor:
-        summary = evaluate_params(p, task_list, scenarios, seed, executor)
-    typer.echo(f"params {chosen} (pitch_weight {p.pitch_weight:g}) on {tasks}: {summary.tasks} tasks x {summary.scenarios} scenarios")
+        controller_params = load_params(chosen).with_pitch_weight(pitch_weight)
+        with progress_bars(quiet) as bars, make_executor(workers) as executor:
+            rollouts = bars.add("rollouts", total=len(task_list) * scenarios)
+            summary = evaluate_params(controller_params, task_list, scenarios, seed, executor, progress=rollouts)
+    typer.echo(
+        f"params {chosen} (pitch_weight {controller_params.pitch_weight:g}) on {tasks}: {summary.tasks} tasks x {summary.scenarios} scenarios"
+    )
     typer.echo(f"reached {100 * summary.success_rate:.1f}%  mean reward {summary.mean_reward:.3f}  {summary.by_status}")
     for task, scenario, status in summary.failures:
         typer.echo(f"  failed: {task} (scenario {scenario}): {status}")
+    if summary.success_rate < min_success:
+        typer.echo(f"below --min-success: reached {100 * summary.success_rate:.1f}% < {100 * min_success:.1f}%")
+        raise typer.Exit(EXIT_FAILED)
 
 
 @app.command()
 def move(
-    obstacle: Annotated[Optional[str], typer.Option("--obstacle", "-o", help="Terrain: path or shipped name.")] = None,
+    obstacle: OptionalObstacleOption = None,
     foot: Annotated[str, typer.Option(help="Moving foot: lf, rf, lr or rr.")] = "lf",
     goal: Annotated[tuple[float, float], typer.Option(help="Goal offset from the foot's start, dx dy (m).")] = (0.04, 0.0),
     body_x: Annotated[Optional[float], typer.Option(help="Body x at the start (m); default the terrain's start.")] = None,
     body_y: Annotated[Optional[float], typer.Option(help="Body y at the start (m).")] = None,
     tasks: Annotated[Optional[Path], typer.Option(help="Take the move from this task file instead...")] = None,
     task: Annotated[Optional[str], typer.Option(help="...the task of this name.")] = None,
-    params: Annotated[Optional[Path], typer.Option(help="Parameter file (default: the shipped trained one).")] = None,
-    noise_seed: Annotated[Optional[int], typer.Option(help="Run under this PEGASUS noise scenario's seed (default: no noise).")] = None,
-    gif: Annotated[Optional[Path], typer.Option(help="Render the move to this GIF.")] = None,
+    params: ParamsOption = None,
+    noise_seed: NoiseSeedOption = None,
+    gif: GifOption = None,
 ) -> None:
     """Run one single-foot move and print its outcome and reward parts."""
-    from quadclimb.lowlevel.inspect import describe_outcome, run_single_move
-
     with bad_input_exits():
         outcome, used_task = run_single_move(
-            obstacle=obstacle, foot=foot, goal=goal, body_x=body_x, body_y=body_y, tasks=tasks, task=task,
-            params=params or _default_params(), noise_seed=noise_seed, gif=gif,
+            obstacle=obstacle,
+            foot=foot,
+            goal=goal,
+            body_x=body_x,
+            body_y=body_y,
+            tasks=tasks,
+            task=task,
+            params=params or _default_params(),
+            noise_seed=noise_seed,
+            gif=gif,
         )
     typer.echo(describe_outcome(used_task, outcome))
     if gif is not None:
         typer.echo(f"wrote {gif}")
     if not outcome.reached:
-        raise typer.Exit(1)
-
-
-DEFAULT_LABELS = CONFIGS / "labels" / "step2_6cm.yaml"
-DEFAULT_VALUE = CONFIGS / "params" / "value.yaml"
+        raise typer.Exit(EXIT_FAILED)
 
 
 @app.command("label-footsteps")
 def label_footsteps_command(
     ctx: typer.Context,
     obstacle: ObstacleOption = "step2_6cm",
-    out: Annotated[Path, typer.Option(help="Labels file to write (YAML).")] = Path("labels.yaml"),
-    params: Annotated[Optional[Path], typer.Option(help="Low-level parameters (default: the shipped ones).")] = None,
+    out: OutOption = Path("labels.yaml"),
+    params: ParamsOption = None,
     hand_labels: Annotated[Optional[Path], typer.Option(help="Optimal placements given by hand (YAML) instead of searching.")] = None,
-    width: Annotated[int, typer.Option(help="Beam width of the progress-only search for the demonstration.", min=1)] = 10,
-    workers: Annotated[int, typer.Option(help="Worker processes for the simulated moves.", min=1)] = 1,
+    beam_width: BeamWidthOption = 10,
+    workers: WorkersOption = DEFAULT_WORKERS,
+    quiet: QuietOption = False,
 ) -> None:
-    """One successful footstep sequence plus simulated suboptimal alternatives (section IV-C)."""
-    from quadclimb.highlevel.commands import run_label_footsteps
+    """One successful footstep sequence plus simulated suboptimal alternatives (section IV-C).
 
-    with bad_input_exits():
-        path, states, tuples = run_label_footsteps(
-            obstacle, params or _default_params(), out, hand_labels, workers, width, _command_line(ctx), typer.echo
-        )
+    --out is the labels file (YAML); --beam-width the width of the progress-only search that
+    finds the demonstration."""
+    with interruptible("no labels written (the file is written once every state is labelled)"), bad_input_exits():
+        with progress_bars(quiet) as bars:
+            path, states, tuples = run_label_footsteps(
+                obstacle,
+                params or _default_params(),
+                out,
+                hand_labels,
+                workers,
+                beam_width,
+                _command_line(ctx),
+                bars.add("labelling").describe,
+            )
     typer.echo(f"wrote {path}: {states} states, {tuples} (state, optimal, suboptimal) tuples")
 
 
 @app.command("fit-value")
 def fit_value_command(
     ctx: typer.Context,
-    labels: Annotated[Path, typer.Option(help="Labels from label-footsteps.")] = DEFAULT_LABELS,
+    labels: Annotated[Path, typer.Option(help="Labels from label-footsteps.", show_default=_shipped(DEFAULT_LABELS))] = DEFAULT_LABELS,
     method: Annotated[str, typer.Option(help="qp (eq. 10), bellman (eq. 9 only) or td (TD(0) on its own experience).")] = "qp",
     alpha: Annotated[float, typer.Option(help="Ridge weight on ||theta||^2 (standardised features).", min=0.0)] = 0.001,
     beta: Annotated[float, typer.Option(help="Weight of the squared Bellman error (0 = supervised only).", min=0.0)] = 1.0,
     gamma: Annotated[float, typer.Option(help="Discount factor.", min=0.0, max=0.9999)] = 0.9,
-    out: Annotated[Path, typer.Option(help="Value weights to write (YAML).")] = Path("value.yaml"),
+    out: OutOption = Path("value.yaml"),
     td_episodes: Annotated[int, typer.Option(help="TD: episodes of random placements to learn from.", min=1)] = 20,
     td_epochs: Annotated[int, typer.Option(help="TD: passes over the experience.", min=1)] = 200,
     td_lr: Annotated[float, typer.Option(help="TD: step size (standardised features).", min=0.0)] = 0.01,
     seed: Annotated[int, typer.Option(help="TD: seeds the experience and the update order.")] = 0,
 ) -> None:
-    """Learn the linear value function V(s) = theta . phi(s) (eq. 10, or a baseline)."""
-    from quadclimb.highlevel.commands import run_fit_value
-    from quadclimb.highlevel.value import ValueFitError
+    """Learn the linear value function V(s) = theta . phi(s) (eq. 10, or a baseline).
 
-    with bad_input_exits():
+    --out is the value weights file (YAML). A fit the solver cannot make exits 1."""
+    with interruptible("no value weights written"), bad_input_exits():
         try:
             fit = run_fit_value(labels, method, alpha, beta, gamma, out, _command_line(ctx), td_episodes, td_epochs, td_lr, seed)
         except ValueFitError as error:
-            raise ConfigError(labels, f"--method {method}", str(error)) from None
+            reason = " ".join(str(error).split())
+            typer.echo(f"error: fit-value --method {method} on {labels}: the fit failed: {reason}", err=True)
+            raise typer.Exit(EXIT_FAILED) from None
     delta = "n/a" if fit.delta is None else f"{fit.delta:.4g}"
     held = "n/a" if fit.n_satisfied is None else f"{fit.n_satisfied}/{fit.n_tuples}"
     rmse = "n/a" if fit.bellman_rmse is None else f"{fit.bellman_rmse:.4g}"
@@ -286,95 +355,105 @@ def fit_value_command(
 def plan(
     ctx: typer.Context,
     obstacle: ObstacleOption,
-    params: Annotated[Optional[Path], typer.Option(help="Low-level parameters (default: the shipped ones).")] = None,
-    value: Annotated[Path, typer.Option(help="Value weights from fit-value.")] = DEFAULT_VALUE,
-    beam_width: Annotated[int, typer.Option(help="Beam width (paper: 10).", min=1)] = 10,
+    params: ParamsOption = None,
+    value: Annotated[Path, typer.Option(help="Value weights from fit-value.", show_default=_shipped(DEFAULT_VALUE))] = DEFAULT_VALUE,
+    beam_width: BeamWidthOption = 10,
     actions: Annotated[int, typer.Option(help="Placements per footstep (paper: 15).")] = 15,
-    workers: Annotated[int, typer.Option(help="Worker processes expanding nodes.", min=1)] = 2,
+    workers: WorkersOption = DEFAULT_WORKERS,
     max_steps: Annotated[Optional[int], typer.Option(help="Footsteps before giving up.", min=1)] = None,
     greedy: Annotated[bool, typer.Option(help="One-step lookahead (eq. 7) instead of beam search.")] = False,
-    out: Annotated[Optional[Path], typer.Option(help="Plan directory (default runs/plan-<obstacle>-<time>/).")] = None,
-    gif: Annotated[bool, typer.Option(help="Also render climb.gif (an open-loop replay).")] = False,
+    out: OutOption = None,
+    gif: GifOption = None,
+    quiet: QuietOption = False,
 ) -> None:
-    """Plan footsteps over an obstacle by beam search with the learned value function."""
-    from quadclimb.highlevel.commands import run_plan
+    """Plan footsteps over an obstacle by beam search with the learned value function.
 
-    def progress(depth, beam, best) -> None:
-        typer.echo(f"depth {depth:2d}  beam {len(beam):2d}  best score {best.score:8.3f}  CG x {best.state.cg[0]:+.3f} m", err=True)
+    --out is the plan directory (default runs/plan-<obstacle>-<time>/); --gif renders the plan's
+    open-loop replay. Exit 1 when the goal is not reached. An interrupted search still writes
+    its best plan so far, marked stop_reason "interrupted"."""
+    with interruptible("no plan written (the search had not started)"), bad_input_exits():
+        depths = planner_settings(actions, max_steps).max_steps
+        with progress_bars(quiet) as bars:
+            search = bars.add("depth", total=depths)
 
-    with bad_input_exits():
-        try:
-            with terminate_as_interrupt():
-                result, plan_json = run_plan(
-                    obstacle, params or _default_params(), value, beam_width, actions, workers, max_steps, greedy, out, gif,
-                    _command_line(ctx), on_depth=progress,
-                )
-        except KeyboardInterrupt:
-            typer.echo("\ninterrupted: no plan written", err=True)
-            raise typer.Exit(EXIT_INTERRUPTED) from None
+            def on_depth(depth, beam, best) -> None:
+                search.update(completed=depth)
+                search.note(best=f"best CG x {best.state.cg[0]:+.3f} m")
+
+            result, plan_json = run_plan(
+                obstacle,
+                params or _default_params(),
+                value,
+                beam_width,
+                actions,
+                workers,
+                max_steps,
+                greedy,
+                out,
+                gif,
+                _command_line(ctx),
+                on_depth=on_depth,
+                on_moves=lambda moves: search.note(moves=f"{moves} moves simulated"),
+            )
     best = result.best
-    sim_time = best.state.sim_time
     verdict = "reached the goal" if result.success else f"did not reach the goal ({result.search.stop_reason})"
     typer.echo(
-        f"{verdict}: {len(best.path)} footsteps, {sim_time:.1f} s simulated, return {best.g:.2f}, "
+        f"{verdict}: {len(best.path)} footsteps, {best.state.sim_time:.1f} s simulated, return {best.g:.2f}, "
         f"{result.moves_simulated} moves simulated in {result.wall_s:.1f} s"
     )
-    typer.echo(f"wrote {plan_json.parent}")
+    typer.echo(f"wrote {plan_json.parent}" + ("" if gif is None else f" and {gif}"))
     if not result.success:
-        raise typer.Exit(1)
+        raise typer.Exit(EXIT_FAILED)
 
 
 @app.command("bench-suite")
 def bench_suite(
     suite: Annotated[Path, typer.Option(help="Suite file (configs/suites/*.yaml).")],
-    workers: Annotated[int, typer.Option(help="Worker processes expanding the planners' nodes.", min=1)] = 2,
-    out: Annotated[Optional[Path], typer.Option(help="Results directory (default results/<suite name>/).")] = None,
+    workers: WorkersOption = DEFAULT_WORKERS,
+    out: OutOption = None,
+    quiet: QuietOption = False,
 ) -> None:
-    """Run an experiment suite (obstacles x methods); finished cells are kept and skipped on rerun."""
-    from quadclimb.experiments.report import write_report
-    from quadclimb.experiments.runner import SuiteRun
-    from quadclimb.experiments.suites import load_suite
-    from quadclimb.parallel import make_executor
+    """Run an experiment suite (obstacles x methods); finished cells are kept and skipped on rerun.
 
+    --out is the results directory (default results/<suite name>/)."""
     with bad_input_exits():
         spec = load_suite(suite)
-        out_dir = out or Path("results") / spec.name
-        try:
-            with terminate_as_interrupt(), make_executor(workers) as executor:
-                run = SuiteRun(spec, out_dir, executor, say=lambda line: typer.echo(line, err=True))
-                document = run.run()
-        except KeyboardInterrupt:
-            typer.echo(f"\ninterrupted: finished cells are kept in {out_dir}; rerun to continue", err=True)
-            raise typer.Exit(EXIT_INTERRUPTED) from None
+    out_dir = out or Path("results") / spec.name
+    with interruptible(f"finished cells are kept in {out_dir}; rerun to continue"), bad_input_exits():
+        with progress_bars(quiet) as bars, make_executor(workers) as executor:
+            cells = bars.add("cells", total=len(spec.cells))
+            document = SuiteRun(spec, out_dir, executor, say=lambda line: typer.echo(line, err=True), on_cell=cells).run()
         write_report(out_dir)
-    cells = document["cells"]
-    typer.echo(f"{sum(c['success'] for c in cells)} of {len(cells)} cells climb; wrote {out_dir / 'results.json'}, results.md and plots")
+    cells_done = document["cells"]
+    typer.echo(
+        f"{sum(c['success'] for c in cells_done)} of {len(cells_done)} cells climb; wrote {out_dir / 'results.json'}, results.md and plots"
+    )
 
 
 @app.command()
 def replay(
     plan_json: Annotated[Path, typer.Argument(help="plan.json written by `quadclimb plan`.")],
-    obstacle: Annotated[Optional[str], typer.Option("--obstacle", "-o", help="Terrain to replay on (default: the plan's; must match its hash).")] = None,
-    noise: Annotated[Optional[int], typer.Option("--noise", help="Replay under perturbed friction and servo noise drawn from this seed.")] = None,
-    gif: Annotated[Optional[Path], typer.Option(help="Render the replay to this GIF.")] = None,
+    obstacle: OptionalObstacleOption = None,
+    noise_seed: NoiseSeedOption = None,
+    gif: GifOption = None,
     mp4: Annotated[Optional[Path], typer.Option(help="Render the replay to this MP4.")] = None,
     fps: Annotated[Optional[float], typer.Option(help="Frames per second of the video (default: real time).", min=1.0)] = None,
     frame_every: Annotated[Optional[int], typer.Option(help="Control rows per video frame.", min=1)] = None,
     width: Annotated[int, typer.Option(help="Video width in pixels.", min=64, max=1920)] = 400,
     height: Annotated[int, typer.Option(help="Video height in pixels.", min=64, max=1080)] = 300,
 ) -> None:
-    """Execute a plan's servo trajectory open-loop in a fresh simulator (paper footnote 11)."""
-    from quadclimb.highlevel.replay import format_report, replay_plan_file
-    from quadclimb.media import MediaDependencyError
+    """Execute a plan's servo trajectory open-loop in a fresh simulator (paper footnote 11).
 
+    --obstacle replays on another copy of the plan's terrain (its sha256 must match); the
+    default is the plan's own."""
     with bad_input_exits():
         try:
-            result = replay_plan_file(plan_json, obstacle, noise, gif, mp4, fps, frame_every, width, height)
+            result = replay_plan_file(plan_json, obstacle, noise_seed, gif, mp4, fps, frame_every, width, height)
         except MediaDependencyError as error:
             raise ConfigError("<command line>", "--mp4", str(error)) from None
     typer.echo(format_report(result))
     if not result.success:
-        raise typer.Exit(1)
+        raise typer.Exit(EXIT_FAILED)
 
 
 def main() -> None:  # pragma: no cover - console entry point

@@ -20,6 +20,7 @@ from __future__ import annotations
 import math
 import multiprocessing
 import os
+import signal
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any, Protocol, TypeVar
@@ -101,6 +102,13 @@ class SerialExecutor:
 _WORKER_CONTEXTS: dict[Callable[[], Any], Any] = {}
 
 
+def _ignore_interrupts() -> None:
+    """In each pool worker: Ctrl-C (SIGINT, sent to the terminal's whole process group) is the
+    parent's to handle. It stops its map and shuts the pool down; a worker hit by it directly
+    would die printing a traceback, and the interrupted command must print one line only."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def _call_in_worker(job: tuple[Callable[..., Any], Callable[[], Any] | None, Any]) -> Any:
     fn, factory, item = job
     if factory is None:
@@ -118,7 +126,9 @@ class ProcessExecutor:
         if workers < 1:
             raise ValueError("workers must be >= 1")
         self.workers = workers
-        self._pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
+        self._pool = ProcessPoolExecutor(
+            max_workers=workers, mp_context=multiprocessing.get_context("spawn"), initializer=_ignore_interrupts
+        )
 
     def map(
         self,

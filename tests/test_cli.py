@@ -1,6 +1,6 @@
 """The `quadclimb` command line (quadclimb.cli) through typer's CliRunner: exit codes, the one-line
-error contract for bad input (file, key path, expectation; exit 2; no traceback) and `show`'s
-PNG, from any working directory."""
+error contract for bad input (file, key path, expectation; exit 2; no traceback), the options
+every command spells the same way (issue 9), and `show`'s PNG, from any working directory."""
 
 from __future__ import annotations
 
@@ -8,9 +8,11 @@ import os
 import shutil
 from importlib.metadata import entry_points
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
+import typer
 from PIL import Image
 from typer.testing import CliRunner
 
@@ -75,6 +77,80 @@ def test_help_lists_the_commands() -> None:
         assert option in result.stdout
 
 
+# ---------------------------------------------------------------------------------------------
+# shared options: one spelling everywhere (quadclimb.cli_options)
+
+LONG_COMMANDS = {"train-lowlevel", "eval-lowlevel", "label-footsteps", "plan", "bench-suite"}
+
+
+def options_of(command: Any) -> dict[str, Any]:
+    """Every spelling of every option of a click command (`--out`, `-o`, `--no-greedy`, ...)."""
+    return {opt: p for p in command.params if p.param_type_name == "option" for opt in (*p.opts, *p.secondary_opts)}
+
+
+@pytest.fixture(scope="module")
+def commands() -> dict[str, dict[str, Any]]:
+    """Command name -> its options, from the click group typer builds (typer vendors click)."""
+    group = typer.main.get_command(app)
+    return {name: options_of(command) for name, command in group.commands.items()}
+
+
+def commands_with(commands: dict[str, dict[str, Any]], option: str) -> set[str]:
+    return {name for name, opts in commands.items() if option in opts}
+
+
+def test_out_is_dash_o_and_obstacle_has_no_short_flag(commands) -> None:
+    assert commands_with(commands, "--out") == {"show", "train-lowlevel", "label-footsteps", "fit-value", "plan", "bench-suite"}
+    for name, opts in commands.items():
+        if "-o" in opts:
+            assert opts["-o"].name == "out", name
+        if "--out" in opts:
+            assert opts["--out"].opts == ["--out", "-o"], name
+        if "--obstacle" in opts:
+            assert opts["--obstacle"].opts == ["--obstacle"], name
+
+
+def test_gif_takes_a_path_in_every_command(commands) -> None:
+    assert commands_with(commands, "--gif") == {"move", "plan", "replay"}
+    for name in ("move", "plan", "replay"):
+        gif = commands[name]["--gif"]
+        assert not gif.is_flag and gif.secondary_opts == [] and gif.default is None, name
+
+
+def test_noise_seed_beam_width_and_pixel_sizes_have_one_name(commands) -> None:
+    assert commands_with(commands, "--noise-seed") == {"move", "replay"}
+    assert not commands_with(commands, "--noise")
+    assert commands_with(commands, "--beam-width") == {"label-footsteps", "plan"}
+    # --width/--height are image sizes in pixels, nothing else
+    assert commands_with(commands, "--width") == commands_with(commands, "--height") == {"show", "replay"}
+
+
+def test_workers_default_to_the_core_count_and_long_commands_can_be_quiet(commands) -> None:
+    assert commands_with(commands, "--workers") == LONG_COMMANDS
+    assert commands_with(commands, "--quiet") == LONG_COMMANDS
+    for name in LONG_COMMANDS:
+        assert commands[name]["--workers"].default == os.cpu_count(), name
+        assert commands[name]["-q"].name == "quiet"
+
+
+def test_the_old_spellings_are_gone(tmp_path: Path) -> None:
+    for args in (
+        ["label-footsteps", "--width", "3"],
+        ["replay", str(tmp_path / "plan.json"), "--noise", "1"],
+        ["show", "-o", "step4cm"],  # -o is --out now: --obstacle is missing
+    ):
+        result = runner.invoke(app, args)
+        assert result.exit_code == 2, (args, result.output)
+        assert "Traceback" not in result.output
+
+
+def test_show_dash_o_is_the_output_file(tmp_path: Path) -> None:
+    out = tmp_path / "o.png"
+    result = runner.invoke(app, ["show", "--obstacle", "flat", "-o", str(out), "--width", "96", "--height", "64"])
+    assert result.exit_code == 0, result.output
+    assert png_size(out) == (96, 64)
+
+
 def test_console_script_is_the_typer_app() -> None:
     (script,) = [ep for ep in entry_points(group="console_scripts") if ep.name == "quadclimb"]
     assert script.value == "quadclimb.cli:app"
@@ -122,7 +198,7 @@ def test_check_reports_each_file_and_fails_if_any_is_bad(tmp_path: Path) -> None
 
 def test_check_missing_file_and_directory(tmp_path: Path) -> None:
     missing = tmp_path / "nope.yaml"
-    one_error_line(runner.invoke(app, ["check", str(missing)]), missing, "<file>", "an existing file")
+    one_error_line(runner.invoke(app, ["check", str(missing)]), missing, "<file>", "an existing")
     one_error_line(runner.invoke(app, ["check", str(tmp_path)]), tmp_path, "<file>", "got a directory")
 
 
@@ -151,9 +227,7 @@ def test_show_writes_a_png_of_the_requested_size(tmp_path: Path, monkeypatch: py
 
 
 @pytest.mark.parametrize("form", ["name", "name.yaml", "absolute path", "relative path", "copied file"])
-def test_show_resolves_the_obstacle_from_any_directory(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, form: str
-) -> None:
+def test_show_resolves_the_obstacle_from_any_directory(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, form: str) -> None:
     elsewhere = tmp_path / "elsewhere"
     elsewhere.mkdir()
     monkeypatch.chdir(elsewhere)  # nowhere near the repository

@@ -3,7 +3,7 @@ the CLI only parses and prints."""
 
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import asdict, replace
 from datetime import datetime, timezone
 from pathlib import Path
 from typing import Callable
@@ -12,11 +12,18 @@ import numpy as np
 
 from quadclimb.artifacts import provenance
 from quadclimb.config import load_terrain, resolve_obstacle
-from quadclimb.schema import ConfigError
 from quadclimb.highlevel.features import FEATURE_NAMES
-from quadclimb.highlevel.labels import label_footsteps, load_hand_labels, load_labels, save_labels
+from quadclimb.highlevel.labels import (
+    label_footsteps,
+    load_hand_labels,
+    load_labels,
+    save_labels,
+)
 from quadclimb.highlevel.mdp import FootstepMDP, PlannerSettings
-from quadclimb.highlevel.planner import PlanResult, plan_footsteps
+from quadclimb.highlevel.plan_io import write_plan
+from quadclimb.highlevel.planner import PlanInterrupted, PlanResult, plan_footsteps
+from quadclimb.highlevel.replay import replay_plan_file
+from quadclimb.highlevel.search import Node
 from quadclimb.highlevel.value import (
     Transitions,
     ValueFit,
@@ -28,6 +35,9 @@ from quadclimb.highlevel.value import (
 )
 from quadclimb.lowlevel.params import ControllerParams, load_params
 from quadclimb.parallel import make_executor
+from quadclimb.resources import configs_dir, data_root
+from quadclimb.schema import ConfigError
+from quadclimb.sim import SimSettings
 
 # --actions N: the placement grid (len(stride_dx) x len(stride_dy)) for N placements.
 ACTION_GRIDS: dict[int, tuple[tuple[float, ...], tuple[float, ...]]] = {
@@ -62,18 +72,19 @@ def run_label_footsteps(
     out: Path,
     hand_labels: Path | None,
     workers: int,
-    width: int,
+    beam_width: int,
     command: str,
     say: Callable[[str], None],
 ) -> tuple[Path, int, int]:
-    """Returns (labels file, distinct states, tuples)."""
+    """Returns (labels file, distinct states, tuples). `beam_width`: the progress-only search
+    that finds the demonstration; `say(text)` reports what is being done (a progress bar)."""
     path = resolve_obstacle(obstacle)
     terrain = load_terrain(path)
     params = load_params(params_path)
     hand = load_hand_labels(hand_labels) if hand_labels is not None else None
     settings = planner_settings()
     with make_executor(workers) as executor:
-        labelled = label_footsteps(terrain, params, settings, executor, width=width, hand_steps=hand, on_progress=say)
+        labelled = label_footsteps(terrain, params, settings, executor, width=beam_width, hand_steps=hand, on_progress=say)
     configs = {"obstacle": path, "params": params_path}
     if hand_labels is not None:
         configs["hand_labels"] = hand_labels
@@ -83,8 +94,6 @@ def run_label_footsteps(
 
 
 def _plain(settings: PlannerSettings) -> dict:
-    from dataclasses import asdict
-
     return {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(settings).items()}
 
 
@@ -139,10 +148,8 @@ def run_fit_value(
         fit = fit_bellman_only(data, alpha=alpha, gamma=gamma)
     elif method == "td":
         configs = document["provenance"].get("configs", {})
-        from quadclimb.robot import PACKAGE_ROOT
-
-        obstacle = PACKAGE_ROOT / configs["obstacle"]["path"] if "obstacle" in configs else resolve_obstacle("step2_6cm")
-        params_path = PACKAGE_ROOT / configs["params"]["path"] if "params" in configs else None
+        obstacle = data_root() / configs["obstacle"]["path"] if "obstacle" in configs else resolve_obstacle("step2_6cm")
+        params_path = data_root() / configs["params"]["path"] if "params" in configs else None
         params = load_params(params_path) if params_path and params_path.exists() else load_params(_shipped_params())
         experience = gather_td_experience(obstacle, params, td_episodes, seed, planner_settings(), 32)
         fit = fit_td(experience, gamma=gamma, alpha_lr=td_lr, epochs=td_epochs, rng=np.random.default_rng(seed), data=data)
@@ -154,10 +161,8 @@ def run_fit_value(
 
 
 def _shipped_params() -> Path:
-    from quadclimb.robot import PACKAGE_ROOT
-
-    trained = PACKAGE_ROOT / "configs" / "params" / "lowlevel.yaml"
-    return trained if trained.exists() else PACKAGE_ROOT / "configs" / "params" / "lowlevel_initial.yaml"
+    trained = configs_dir() / "params" / "lowlevel.yaml"
+    return trained if trained.exists() else configs_dir() / "params" / "lowlevel_initial.yaml"
 
 
 def default_plan_dir(obstacle: Path) -> Path:
@@ -175,29 +180,48 @@ def run_plan(
     max_steps: int | None,
     greedy: bool,
     out: Path | None,
-    gif: bool,
+    gif: Path | None,
     command: str,
-    on_depth=None,
+    on_depth: Callable[[int, tuple[Node, ...], Node], None] | None = None,
+    on_moves: Callable[[int], None] | None = None,
 ) -> tuple[PlanResult, Path]:
-    from quadclimb.highlevel.plan_io import write_plan
-    from quadclimb.highlevel.replay import render_plan_gif
-    from quadclimb.sim import SimSettings
+    """Plan, write the plan directory (`out`, default `default_plan_dir`) and, with `gif`, render
+    the plan's open-loop replay to that file. `on_depth` and `on_moves` as in `plan_footsteps`.
 
+    Interrupted (KeyboardInterrupt, or SIGTERM made one by the CLI) once the search has started,
+    it still writes the best plan so far, its `totals.stop_reason` "interrupted", then re-raises
+    the `PlanInterrupted` with `kept` saying what it wrote (the line the CLI prints)."""
     path = resolve_obstacle(obstacle)
     terrain = load_terrain(path)
     params = load_params(params_path)
     fit = load_value(value_path, FEATURE_NAMES)
     settings = planner_settings(actions, max_steps)
-    with make_executor(workers) as executor:
-        result = plan_footsteps(terrain, params, fit.value, executor, width=width, settings=settings, greedy=greedy, on_depth=on_depth)
     out_dir = out or default_plan_dir(path)
-    prov = provenance(
-        command=command,
-        seed=None,
-        configs={"obstacle": path, "params": params_path, "value": value_path},
-        workers=workers,
-    )
-    plan_json = write_plan(result, out_dir, terrain, params, prov, SimSettings())
+
+    def save(result: PlanResult) -> Path:
+        prov = provenance(
+            command=command,
+            seed=None,
+            configs={"obstacle": path, "params": params_path, "value": value_path},
+            workers=workers,
+        )
+        return write_plan(result, out_dir, terrain, params, prov, SimSettings())
+
+    try:
+        with make_executor(workers) as executor:
+            result = plan_footsteps(
+                terrain, params, fit.value, executor, width=width, settings=settings, greedy=greedy, on_depth=on_depth, on_moves=on_moves
+            )
+    except PlanInterrupted as stop:
+        partial = stop.result
+        plan_json = save(partial)
+        verdict = "reaches the goal" if partial.success else "does not reach the goal"
+        stop.kept = (
+            f"wrote the best plan so far to {plan_json} (footsteps: {len(partial.best.path)}, depths searched: "
+            f"{partial.search.depth_reached}; it {verdict}; stop_reason interrupted)"
+        )
+        raise
+    plan_json = save(result)
     if gif:
-        render_plan_gif(out_dir, plan_json)
+        replay_plan_file(plan_json, gif=gif, frame_every=8)
     return result, plan_json

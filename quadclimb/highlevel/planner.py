@@ -18,7 +18,14 @@ import numpy as np
 
 from quadclimb.config import TerrainConfig, load_terrain
 from quadclimb.highlevel.mdp import FootAction, FootstepMDP, PlannerSettings, PlanState
-from quadclimb.highlevel.search import Node, SearchInterrupted, SearchResult, Transition, beam_search, greedy_search
+from quadclimb.highlevel.search import (
+    Node,
+    SearchInterrupted,
+    SearchResult,
+    Transition,
+    beam_search,
+    greedy_search,
+)
 from quadclimb.lowlevel.params import ControllerParams
 from quadclimb.parallel import Executor, SerialExecutor
 

@@ -58,6 +58,7 @@ __all__ = [
     "ExpandFn",
     "Node",
     "OnDepthFn",
+    "SearchInterrupted",
     "SearchResult",
     "Transition",
     "ValueFn",
@@ -156,7 +157,8 @@ class SearchResult(Generic[S]):
     nodes passed to ``expand`` over all calls, ``n_expand_calls`` the calls; ``n_generated`` the
     transitions returned; ``depth_reached`` the deepest depth generated; ``stop_reason`` one of
     ``"max_depth"``, ``"dominated"`` (the last beam was emptied by pruning), ``"exhausted"`` (no
-    open child left); ``failures`` every failed node, in generation order.
+    open child left), ``"interrupted"`` (see `SearchInterrupted`); ``failures`` every failed
+    node, in generation order.
     """
 
     success: bool
@@ -169,6 +171,20 @@ class SearchResult(Generic[S]):
     stop_reason: str
     log: tuple[DepthLog, ...]
     failures: tuple[Node[S], ...]
+
+
+class SearchInterrupted(KeyboardInterrupt):
+    """A KeyboardInterrupt (Ctrl-C, or SIGTERM turned into one) that arrived during a search.
+
+    ``result`` is the search as it stood when interrupted: ``best`` chosen by the usual rule (the
+    incumbent, else the best open node) among the nodes of the depths already generated, and
+    ``stop_reason`` ``"interrupted"``. Being a KeyboardInterrupt, it stops a caller that does not
+    look for it like any Ctrl-C.
+    """
+
+    def __init__(self, result: SearchResult[Any]):
+        super().__init__("search interrupted")
+        self.result = result
 
 
 ExpandFn = Callable[[list[Any]], Sequence[Sequence[Transition[Any]]]]
@@ -281,67 +297,72 @@ def beam_search(
     n_expanded = n_calls = n_generated = 0
     depth_reached = 0
     n_pruned = 0
-    for depth in range(1, max_depth + 1):
-        if not beam:
-            break
-        children = _expand(beam, expand, value, gamma)
-        n_expanded += len(beam)
-        n_calls += 1
-        n_generated += len(children)
-        depth_reached = depth
-        open_children: list[Node[S]] = []
-        n_success = 0
-        for c in children:  # generation order, so strict '>' keeps the first of equals
-            if c.failed:
-                failures.append(c)
-            elif c.success:
-                n_success += 1
-                if incumbent is None or c.g > incumbent.g:
-                    incumbent = c
-            else:
-                open_children.append(c)
-                if c.score > best_partial.score:
-                    best_partial = c
-        scores = np.array([c.score for c in open_children], dtype=float)
-        order = np.argsort(-scores, kind="stable")[:width]
-        selected = [open_children[i] for i in order]
-        if prune and incumbent is not None:
-            kept = [c for c in selected if c.score > incumbent.g]
-        else:
-            kept = selected
-        n_pruned = len(selected) - len(kept)
-        beam = tuple(kept)
-        best = incumbent if incumbent is not None else best_partial
-        log.append(
-            DepthLog(
-                depth=depth,
-                beam_size=len(beam),
-                n_generated=len(children),
-                n_failed=sum(c.failed for c in children),
-                n_success=n_success,
-                n_pruned=n_pruned,
-                best_score=best.score,
-                best_success_g=None if incumbent is None else incumbent.g,
-            )
+
+    def result(stop_reason: str) -> SearchResult[S]:
+        return SearchResult(
+            success=incumbent is not None,
+            best=incumbent if incumbent is not None else best_partial,
+            n_expanded=n_expanded,
+            n_expand_calls=n_calls,
+            n_generated=n_generated,
+            n_failed=len(failures),
+            depth_reached=depth_reached,
+            stop_reason=stop_reason,
+            log=tuple(log),
+            failures=tuple(failures),
         )
-        if on_depth is not None:
-            on_depth(depth, beam, best)
+
+    try:
+        for depth in range(1, max_depth + 1):
+            if not beam:
+                break
+            children = _expand(beam, expand, value, gamma)
+            n_expanded += len(beam)
+            n_calls += 1
+            n_generated += len(children)
+            depth_reached = depth
+            open_children: list[Node[S]] = []
+            n_success = 0
+            for c in children:  # generation order, so strict '>' keeps the first of equals
+                if c.failed:
+                    failures.append(c)
+                elif c.success:
+                    n_success += 1
+                    if incumbent is None or c.g > incumbent.g:
+                        incumbent = c
+                else:
+                    open_children.append(c)
+                    if c.score > best_partial.score:
+                        best_partial = c
+            scores = np.array([c.score for c in open_children], dtype=float)
+            order = np.argsort(-scores, kind="stable")[:width]
+            selected = [open_children[i] for i in order]
+            if prune and incumbent is not None:
+                kept = [c for c in selected if c.score > incumbent.g]
+            else:
+                kept = selected
+            n_pruned = len(selected) - len(kept)
+            beam = tuple(kept)
+            best = incumbent if incumbent is not None else best_partial
+            log.append(
+                DepthLog(
+                    depth=depth,
+                    beam_size=len(beam),
+                    n_generated=len(children),
+                    n_failed=sum(c.failed for c in children),
+                    n_success=n_success,
+                    n_pruned=n_pruned,
+                    best_score=best.score,
+                    best_success_g=None if incumbent is None else incumbent.g,
+                )
+            )
+            if on_depth is not None:
+                on_depth(depth, beam, best)
+    except KeyboardInterrupt:
+        raise SearchInterrupted(result("interrupted")) from None
     if beam:
-        stop_reason = "max_depth"
-    else:
-        stop_reason = "dominated" if n_pruned > 0 else "exhausted"
-    return SearchResult(
-        success=incumbent is not None,
-        best=incumbent if incumbent is not None else best_partial,
-        n_expanded=n_expanded,
-        n_expand_calls=n_calls,
-        n_generated=n_generated,
-        n_failed=len(failures),
-        depth_reached=depth_reached,
-        stop_reason=stop_reason,
-        log=tuple(log),
-        failures=tuple(failures),
-    )
+        return result("max_depth")
+    return result("dominated" if n_pruned > 0 else "exhausted")
 
 
 def greedy_search(

@@ -2,16 +2,19 @@
 
 from __future__ import annotations
 
-import numpy as np
 from pathlib import Path
 
+import numpy as np
+
 from quadclimb.config import load_terrain, resolve_obstacle
-from quadclimb.schema import ConfigError
 from quadclimb.lowlevel.move import MoveOutcome
-from quadclimb.lowlevel.rollout import WorldPool, run_task_move
 from quadclimb.lowlevel.params import load_params
+from quadclimb.lowlevel.rollout import WorldPool, run_task_move
 from quadclimb.lowlevel.tasks import FootTask, load_tasks
+from quadclimb.media import save_gif
 from quadclimb.robot import FOOT_INDEX, LEG_NAMES
+from quadclimb.scenarios import make_scenarios
+from quadclimb.schema import ConfigError
 
 GIF_EVERY = 2  # control steps per GIF frame (30 fps of simulated time at 60 Hz control)
 
@@ -62,9 +65,6 @@ def run_single_move(
     noise_seed: int | None,
     gif: Path | None,
 ) -> tuple[MoveOutcome, FootTask]:
-    from quadclimb.scenarios import make_scenarios
-    from quadclimb.media import save_gif
-
     foot_task = build_task(obstacle, foot, goal, body_x, body_y, tasks, task)
     controller_params = load_params(params)
     # Scenario 0 of any seed is noise-free; scenario 1 carries that seed's noise.

@@ -1,0 +1,66 @@
+"""The options several `quadclimb` commands share, each defined once (issue 9, "CLI conventions").
+
+A command declares `out: OutOption = Path("x.yaml")` and gets the same spelling, short flag and
+help as every other command. What an option means in one command (what `--out` holds, say) is in
+that command's description, so the shared help stays true everywhere:
+
+- `--out/-o PATH`: where the command writes its result (a file or a directory);
+- `--obstacle NAME|PATH`: a terrain file, or a shipped obstacle's name; no short flag;
+- `--params PATH`: low-level controller parameters, by default the shipped trained ones;
+- `--gif PATH`: also render the motion to this GIF;
+- `--noise-seed N`: run under the noise model's perturbations drawn from this seed;
+- `--workers N`: worker processes, by default the machine's core count;
+- `--beam-width N`: the footstep beam search's width (image sizes are `--width/--height`);
+- `--quiet/-q`: no progress bar (there is none anyway when stderr is not a terminal).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+from quadclimb.parallel import default_workers
+
+DEFAULT_WORKERS = default_workers()
+
+OutOption = Annotated[
+    Optional[Path],
+    typer.Option("--out", "-o", help="Output file or directory (the command's description says which)."),
+]
+_OBSTACLE = typer.Option("--obstacle", help="Terrain YAML: a path, or a shipped obstacle's name (`step4cm` or `step4cm.yaml`).")
+ObstacleOption = Annotated[str, _OBSTACLE]
+OptionalObstacleOption = Annotated[Optional[str], _OBSTACLE]  # the same option where it may be left out
+ParamsOption = Annotated[
+    Optional[Path],
+    typer.Option("--params", help="Low-level controller parameters (default: the shipped trained ones)."),
+]
+GifOption = Annotated[
+    Optional[Path],
+    typer.Option("--gif", help="Also render the motion to this GIF file."),
+]
+NoiseSeedOption = Annotated[
+    Optional[int],
+    typer.Option(
+        "--noise-seed",
+        help="Run under the noise model's draw for this seed (friction, mass, servo noise; default: no noise).",
+    ),
+]
+WorkersOption = Annotated[
+    int,
+    typer.Option(
+        "--workers",
+        min=1,
+        help="Worker processes (results do not depend on it).",
+        show_default=f"{DEFAULT_WORKERS}, the core count",
+    ),
+]
+BeamWidthOption = Annotated[
+    int,
+    typer.Option("--beam-width", min=1, help="Beam width of the footstep search (paper: 10)."),
+]
+QuietOption = Annotated[
+    bool,
+    typer.Option("--quiet", "-q", help="No progress bar on stderr (there is none when stderr is not a terminal)."),
+]
