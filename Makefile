@@ -71,18 +71,23 @@ value: $(STAMP)  ## the QP of eq. 10 on those labels -> configs/params/value.yam
 
 PLANNED := step4cm irregular_6_3 angled_step4cm_20deg step6cm
 
+# `plan` and `replay` exit 1 when the robot does not climb: that is a result the table reports
+# (four_heights with the beta = 0 value is expected not to climb), so `|| [ $$? -eq 1 ]` lets it
+# pass; bad input (2), an interrupt (130) or a crash still stops make.
+NO_CLIMB_OK := || [ $$? -eq 1 ]
+
 plans: $(STAMP)  ## plan and replay the README's obstacles with the shipped artifacts -> results/plans/ (~10 min)
-	for o in $(PLANNED); do \
-		$(QC) plan --obstacle $$o --workers 2 --out results/plans/$$o; \
-		if [ -f results/plans/$$o/plan.json ]; then $(QC) replay results/plans/$$o/plan.json > results/plans/$$o/replay.txt; fi; \
-	done; true
-	$(QC) plan --obstacle four_heights --beam-width 2 --workers 2 --out results/plans/four_heights_w2; \
-		$(QC) replay results/plans/four_heights_w2/plan.json > results/plans/four_heights_w2/replay.txt; true
+	set -e; for o in $(PLANNED); do \
+		$(QC) plan --obstacle $$o --workers 2 --out results/plans/$$o $(NO_CLIMB_OK); \
+		$(QC) replay results/plans/$$o/plan.json > results/plans/$$o/replay.txt $(NO_CLIMB_OK); \
+	done
+	$(QC) plan --obstacle four_heights --beam-width 2 --workers 2 --out results/plans/four_heights_w2 $(NO_CLIMB_OK)
+	$(QC) replay results/plans/four_heights_w2/plan.json > results/plans/four_heights_w2/replay.txt $(NO_CLIMB_OK)
 	$(QC) fit-value --labels configs/labels/step2_6cm.yaml --method qp --alpha 0.001 --beta 0 --gamma 0.9 \
 		--out results/plans/value_beta0.yaml
 	$(QC) plan --obstacle four_heights --beam-width 2 --workers 2 --value results/plans/value_beta0.yaml \
-		--out results/plans/four_heights_w2_beta0; \
-		$(QC) replay results/plans/four_heights_w2_beta0/plan.json > results/plans/four_heights_w2_beta0/replay.txt; true
+		--out results/plans/four_heights_w2_beta0 $(NO_CLIMB_OK)
+	$(QC) replay results/plans/four_heights_w2_beta0/plan.json > results/plans/four_heights_w2_beta0/replay.txt $(NO_CLIMB_OK)
 	$(PY) scripts/plan_table.py $(addprefix results/plans/,$(PLANNED) four_heights_w2 four_heights_w2_beta0) > results/plans/table.md
 	cat results/plans/table.md
 
