@@ -10,11 +10,19 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from quadclimb.config import OBSTACLES_DIR, TerrainConfig, dump_terrain, load_terrain, nominal_feet_xy, resolve_obstacle, shipped_obstacles, terrain_config_from_dict
-from quadclimb.schema import ConfigError
-from quadclimb.terrain import Box
+from quadclimb.config import (
+    OBSTACLES_DIR,
+    TerrainConfig,
+    dump_terrain,
+    load_terrain,
+    nominal_feet_xy,
+    resolve_obstacle,
+    shipped_obstacles,
+    terrain_config_from_dict,
+)
 from quadclimb.robot import NOMINAL_FOOT_X, NOMINAL_FOOT_Y, PACKAGE_ROOT
-from quadclimb.terrain import Terrain
+from quadclimb.schema import ConfigError
+from quadclimb.terrain import Box, Terrain
 
 SHIPPED = {
     "flat",

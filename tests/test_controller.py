@@ -11,8 +11,8 @@ from quadclimb.config import load_terrain, resolve_obstacle
 from quadclimb.kinematics import get_kinematics, support_jacobian
 from quadclimb.lowlevel.controller import FootController
 from quadclimb.lowlevel.move import MoveLimits, vertical_face_distance
-from quadclimb.lowlevel.rollout import WorldPool, run_task_move
 from quadclimb.lowlevel.params import DEFAULT_INITIAL, ControllerParams
+from quadclimb.lowlevel.rollout import WorldPool, run_task_move
 from quadclimb.lowlevel.tasks import FootTask
 from quadclimb.scenarios import make_scenarios
 from quadclimb.sim import World
@@ -56,22 +56,30 @@ def test_flat_move_keeps_support_feet_within_3mm(pool):
 def test_front_foot_steps_onto_4cm_box_without_touching_its_face(pool):
     # LF starts 3 cm before the face (x = 0.10) and lands 3 cm past it, on top.
     t = task("step4cm", 0, (0.06, 0.0), body_x=-0.005)
-    seen = {"non_foot": set(), "foot_on_face": False}
+    seen = {"non_foot": set(), "foot_on_face": False, "steps": 0, "lf_on_box": 0}
     face_x = 0.10
 
     def watch(world):
+        seen["steps"] += 1
         contacts = world.contacts()
         seen["non_foot"].update(contacts.non_foot_links)
         lf = world.foot_positions()[0]
-        # touching the vertical face = in contact with the box while below its top
-        if 1 in contacts.foot_obstacles[0] and lf[2] < 0.04 + world.robot.foot_radius - 1e-3:
-            seen["foot_on_face"] = True
+        if 1 in contacts.foot_obstacles[0]:
+            seen["lf_on_box"] += 1
+            # touching the vertical face = in contact with the box while below its top
+            if lf[2] < 0.04 + world.robot.foot_radius - 1e-3:
+                seen["foot_on_face"] = True
 
     outcome = run_task_move(pool, t, DEFAULT_INITIAL, NOISE_FREE, on_control_step=watch)
     assert outcome.reached, outcome.status
     world = pool.world(t.obstacle)
     lf = world.foot_positions()[0]
     assert lf[0] > face_x + world.robot.foot_radius and lf[2] == pytest.approx(0.04 + world.robot.foot_radius, abs=0.002)
+    # The watch ran every control step and its contact test does see LF on the box (on top, at
+    # the end): without these, "never touched the face" would also hold for a watch that never
+    # ran or a box index that never appears.
+    assert seen["steps"] == outcome.control_steps
+    assert seen["lf_on_box"] > 0 and 1 in world.contacts().foot_obstacles[0]
     assert not seen["non_foot"] and not seen["foot_on_face"]
     assert 0.0 < outcome.min_face_distance < 0.05  # it did pass the face, at a clearance
 
@@ -103,11 +111,14 @@ def test_direction_keeps_support_feet_still_to_first_order():
         # step the body to a state with the CG well inside the support triangle of RF, LR, RR
         g, xi = ctl.direction(omega)
         _, jac = kin.fk_and_jacobians(omega)
+        # A zero direction would satisfy the nullspace bounds below trivially.
+        assert np.linalg.norm(g) > 1e-2
         assert np.linalg.norm(support_jacobian(jac, [1, 2, 3]).T @ g) < 1e-9 * max(1.0, np.linalg.norm(g))
 
         centering = FootController(kin, Terrain.from_config(cfg), dataclasses.replace(params, tau1=5, tau2=50), 0, goal, feet)
         g, _ = centering.direction(omega)
         assert centering.last_terms.centering
+        assert np.linalg.norm(g) > 1e-2  # the body still moves (over four fixed feet)
         assert np.linalg.norm(support_jacobian(jac, [0, 1, 2, 3]).T @ g) < 1e-9 * max(1.0, np.linalg.norm(g))
 
 

@@ -375,4 +375,6 @@ def test_ik_refuses_a_chain_of_another_shape():
 def test_bench_kinematics_reports_medians():
     out = kin.bench_kinematics(n=40)
     assert {"fk_and_jacobians", "project_nullspace"} <= out.keys()
-    assert all(0.0 < v < 1e5 for v in out.values())
+    # Microseconds per call: each of these numpy calls costs more than half a microsecond and
+    # (even on a loaded machine) far less than 10 ms. Seconds or nanoseconds would fail.
+    assert all(0.5 < v < 1e4 for v in out.values()), out

@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 
 from quadclimb.config import load_terrain, resolve_obstacle
-from quadclimb.schema import ConfigError
 from quadclimb.highlevel.commands import ACTION_GRIDS, planner_settings
 from quadclimb.highlevel.features import FEATURE_NAMES
 from quadclimb.highlevel.labels import load_hand_labels, progress_heuristic, suboptimal_actions
@@ -17,6 +16,7 @@ from quadclimb.highlevel.planner import plan_footsteps
 from quadclimb.lowlevel.params import DEFAULT_INITIAL
 from quadclimb.parallel import ProcessExecutor, SerialExecutor
 from quadclimb.robot import CRAWL_ORDER
+from quadclimb.schema import ConfigError
 
 PARAMS = DEFAULT_INITIAL
 

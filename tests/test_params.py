@@ -10,7 +10,6 @@ import pytest
 import yaml
 
 from quadclimb.artifacts import ArtifactError
-from quadclimb.schema import ConfigError
 from quadclimb.lowlevel.params import (
     DEFAULT_INITIAL,
     PARAM_NAMES,
@@ -22,6 +21,7 @@ from quadclimb.lowlevel.params import (
     save_params,
     upper_bounds,
 )
+from quadclimb.schema import ConfigError
 
 PROV = {"command": "quadclimb search --seed 7", "seed": 7, "configs": {"tasks": {"path": "t.yaml", "sha256": "ab"}}}
 

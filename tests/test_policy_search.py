@@ -10,8 +10,8 @@ import pytest
 
 from quadclimb.artifacts import ArtifactError
 from quadclimb.lowlevel.params import DEFAULT_INITIAL, read_params_artifact, save_params
-from quadclimb.lowlevel.tasks import load_tasks
 from quadclimb.lowlevel.policy_search import Coordinates, SearchSettings, hill_climb
+from quadclimb.lowlevel.tasks import load_tasks
 from quadclimb.lowlevel.training import TrainingRun, train
 from quadclimb.parallel import ProcessExecutor, SerialExecutor
 from quadclimb.scenarios import make_scenarios
@@ -89,7 +89,12 @@ def test_resume_after_a_kill_equals_the_uninterrupted_run(tiny_tasks: Path, init
     assert json.loads(run.checkpoint.read_text())["state"]["iteration"] == 1
     assert not list(cut.parent.glob(".*.tmp"))
 
-    train(tiny_tasks, initial_file, cut, scenarios=1, seed=2, workers=1, settings=TINY, resume=True)
+    resumed_iterations = []
+    train(tiny_tasks, initial_file, cut, scenarios=1, seed=2, workers=1, settings=TINY, resume=True,
+          on_iteration=lambda state: resumed_iterations.append(state.iteration))
+    # It continued from the checkpoint: only iteration 2 was run. A "resume" that started over
+    # would run 0, 1, 2 and, the search being deterministic, still reach the same parameters.
+    assert resumed_iterations == [2]
     a, prov_a = read_params_artifact(whole)
     b, prov_b = read_params_artifact(cut)
     assert a == b
@@ -147,9 +152,17 @@ def test_sigterm_keeps_the_checkpoint_stops_the_workers_and_resume_finishes(tiny
     assert b"--resume" in stderr and b"Traceback" not in stderr
     assert not out.exists()
     assert not live_processes_in_group(proc.pid)  # the workers went with it
+    kept = json.loads(checkpoint.read_text())["state"]["history"]
 
     resumed = subprocess.run(args + ["--resume"], capture_output=True, timeout=300)
     assert resumed.returncode == 0, resumed.stderr
+    # The resumed run carried the checkpointed iterations over (their measured wall times
+    # included) instead of running them again: a restart would re-measure every wall_s.
+    curve = TrainingRun(out).curve_csv.read_text().splitlines()[1:]
+    assert len(curve) == 4 and 1 <= len(kept) < 4
+    for row, old in zip(curve, kept):
+        iteration, *_, wall_s = row.split(",")
+        assert (int(iteration), float(wall_s)) == (old["iteration"], old["wall_s"])
     whole = tmp_path / "whole.yaml"
     train(tiny_tasks, initial_file, whole, scenarios=1, seed=2, workers=1, settings=SearchSettings(iterations=3, coords_per_iteration=2))
     assert read_params_artifact(out)[0] == read_params_artifact(whole)[0]

@@ -16,16 +16,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from quadclimb import media, success
 from quadclimb.artifacts import ArtifactError, atomic_save_npz, load_npz, provenance, sha256_file, write_artifact
 from quadclimb.config import dump_terrain, load_terrain, resolve_obstacle
-from quadclimb import media, success
 from quadclimb.highlevel import plan_io
 from quadclimb.highlevel import replay as rp
-from quadclimb.scenarios import NoiseModel
 from quadclimb.kinematics import get_kinematics
 from quadclimb.lowlevel.move import move_foot
 from quadclimb.lowlevel.params import DEFAULT_INITIAL
 from quadclimb.robot import CRAWL_ORDER, LEG_NAMES, load_robot
+from quadclimb.scenarios import NoiseModel
 from quadclimb.sim import World
 
 STRIDE = 0.02  # m forward per footstep
@@ -204,6 +204,7 @@ def test_frames_and_gif(plan, flat, tmp_path):
     n = plan.n_rows
     expected_rows = [0, *range(50, n, 50), n]  # the first state, every 50 rows, the last
     assert result.frame_rows == expected_rows
+    assert len(result.frames) == len(expected_rows)  # else the all() below could pass on []
     assert all(f.shape == (48, 64, 3) and f.dtype == np.uint8 for f in result.frames)
     assert result.frames[0].std() > 0  # a picture, not a blank
     assert np.array_equal(result.base_pos, rp.replay(plan, flat).base_pos)  # rendering changes nothing

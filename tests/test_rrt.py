@@ -16,8 +16,7 @@ from quadclimb.artifacts import provenance
 from quadclimb.baselines.rrt import RRTProgress, RRTResult, RRTSettings, rrt_plan, weighted_distance
 from quadclimb.config import dump_terrain, load_terrain, resolve_obstacle
 from quadclimb.highlevel.mdp import FootstepMDP
-from quadclimb.highlevel.plan_io import write_plan
-from quadclimb.highlevel.plan_io import load_plan
+from quadclimb.highlevel.plan_io import load_plan, write_plan
 from quadclimb.lowlevel.params import load_params
 from quadclimb.parallel import SerialExecutor
 from quadclimb.robot import CRAWL_ORDER

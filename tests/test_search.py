@@ -167,7 +167,10 @@ def test_full_width_with_exact_value_finds_the_optimum_and_prunes(seed):
     assert res.best.g == pytest.approx(g_opt, abs=1e-12)
     full = beam_search((), mdp.expand, mdp.value, width=FULL_WIDTH, max_depth=DEPTH, gamma=GAMMA, prune=False)
     assert full.best.path == path_opt
-    assert res.n_expanded <= full.n_expanded
+    # "prunes": strictly fewer expansions, and the log says nodes were cut (every seed here
+    # has an early success that dominates part of the tree under V*).
+    assert res.n_expanded < full.n_expanded
+    assert sum(entry.n_pruned for entry in res.log) > 0 and res.stop_reason == "dominated"
 
 
 @pytest.mark.parametrize("seed", SEEDS)
@@ -227,6 +230,23 @@ def test_misleading_value_fools_greedy_but_not_a_wider_beam():
 # Greedy is beam width 1
 
 
+def one_step_lookahead_walk(table, values: dict, gamma: float, max_depth: int) -> list:
+    """The test's own eq. 7 without pruning: from each state move to the open child with the
+    highest R(s, a) + γ V̂(s') (first on ties); the states it expands, in order."""
+    state, expanded = (), []
+    for _ in range(max_depth):
+        expanded.append(state)
+        open_children = [tr for tr in table.get(state, []) if not tr.terminal]
+        if not open_children:
+            break
+        best = open_children[0]
+        for tr in open_children[1:]:
+            if tr.reward + gamma * values.get(tr.state, 0.0) > best.reward + gamma * values.get(best.state, 0.0):
+                best = tr
+        state = best.state
+    return expanded
+
+
 @pytest.mark.parametrize("seed", SEEDS)
 @pytest.mark.parametrize("prune", [True, False])
 def test_greedy_equals_beam_width_one(seed, prune):
@@ -236,8 +256,14 @@ def test_greedy_equals_beam_width_one(seed, prune):
     m1, m2 = TableMDP(table, noisy), TableMDP(table, noisy)
     b = beam_search((), m1.expand, m1.value, width=1, max_depth=DEPTH, gamma=GAMMA, prune=prune)
     g = greedy_search((), m2.expand, m2.value, max_depth=DEPTH, gamma=GAMMA, prune=prune)
+    # greedy_search is implemented as beam_search(width=1): this part checks only that it
+    # forwards its arguments. The walk below is an independent eq. 7 to compare against.
     assert_same_result(b, g)
     assert m1.expand_calls == m2.expand_calls and m1.value_calls == m2.value_calls
+    if not prune:
+        walk = one_step_lookahead_walk(table, noisy, GAMMA, DEPTH)
+        assert len(walk) > 1, "the walk never left the root: nothing compared"
+        assert m2.expand_calls == [[s] for s in walk]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -384,6 +410,9 @@ def test_expand_is_called_once_per_depth_with_the_whole_beam(seed):
     # V̂: one call for the root, then one batch per depth with open children, never a terminal state
     assert mdp.value_calls[0] == [()]
     assert len(mdp.value_calls) <= 1 + res.n_expand_calls
+    terminal_states = {tr.state for trs in table.values() for tr in trs if tr.terminal}
+    valued = {s for call in mdp.value_calls for s in call}
+    assert len(valued) > 1 and not valued & terminal_states
     for _, beam, best in beams:
         scores = [n.score for n in beam]
         assert scores == sorted(scores, reverse=True) and len(beam) <= width

@@ -13,11 +13,11 @@ from quadclimb.highlevel.labels import load_labels
 from quadclimb.highlevel.plan_io import check_terrain, load_plan
 from quadclimb.highlevel.replay import replay
 from quadclimb.highlevel.value import load_value, margins_for
-from quadclimb.lowlevel.rollout import WorldPool, run_task_move
 from quadclimb.lowlevel.params import read_params_artifact
+from quadclimb.lowlevel.rollout import WorldPool, run_task_move
 from quadclimb.lowlevel.tasks import FootTask
-from quadclimb.scenarios import make_scenarios
 from quadclimb.robot import PACKAGE_ROOT
+from quadclimb.scenarios import make_scenarios
 
 CONFIGS = PACKAGE_ROOT / "configs"
 

@@ -192,10 +192,12 @@ def test_compact_state_validates_shapes():
         base_pos=np.zeros(3), base_quat=[0, 0, 0, 1], base_lin_vel=np.zeros(3), base_ang_vel=np.zeros(3),
         q=np.zeros(12), qdot=np.zeros(12), targets=np.zeros(12), time=0.0,
     ).to_dict()
+    CompactState.from_dict(dict(d))  # the untouched dict is accepted
     d["q"] = [0.0] * 11
-    with pytest.raises(ValueError, match="q"):
+    # "q" alone would match any message naming base_quat, qdot or the list of keys.
+    with pytest.raises(ValueError, match=r"CompactState\.q: expected \(12,\) finite numbers, got \(11,\)"):
         CompactState.from_dict(d)
-    with pytest.raises(ValueError, match="keys"):
+    with pytest.raises(ValueError, match="expected keys"):
         CompactState.from_dict({"q": [0.0] * 12})
 
 
@@ -267,15 +269,16 @@ def test_set_targets_clips_to_joint_limits(step_world):
     assert np.array_equal(w.targets, np.where(wild > 0, robot.upper, robot.lower))
     w.set_targets(np.full(12, np.inf))
     assert np.array_equal(w.targets, robot.upper)
-    before = w.targets
+    # Compare against the known values, never against an earlier `w.targets`: if `targets`
+    # handed out its own array, that "earlier" value would be the same array as the later one.
     bad = np.zeros(12)
     bad[3] = np.nan
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="NaN"):
         w.set_targets(bad)
-    assert np.array_equal(w.targets, before)
+    assert np.array_equal(w.targets, robot.upper)  # a refused command changes nothing
     t = w.targets
     t[0] = 123.0  # `targets` is a copy
-    assert np.array_equal(w.targets, before)
+    assert np.array_equal(w.targets, robot.upper)
 
 
 def test_servo_velocity_and_torque_limits_hold(step_cfg):

@@ -55,6 +55,7 @@ def tiny_run(tmp_path_factory):
     return suite, out
 
 
+@pytest.mark.slow  # the tiny suite: 40-90 s here; make test-all runs it
 def test_tiny_suite_runs_end_to_end_with_every_metric(tiny_run):
     suite, out = tiny_run
     document = json.loads((out / "results.json").read_text())
@@ -81,6 +82,7 @@ def test_tiny_suite_runs_end_to_end_with_every_metric(tiny_run):
         assert (out / plot).stat().st_size > 1000
 
 
+@pytest.mark.slow  # the tiny suite: 40-90 s here; make test-all runs it
 def test_rerun_keeps_finished_cells_and_recomputes_a_missing_one_identically(tiny_run):
     suite, out = tiny_run
     before = json.loads((out / "results.json").read_text())["cells"]
@@ -92,6 +94,7 @@ def test_rerun_keeps_finished_cells_and_recomputes_a_missing_one_identically(tin
     assert [timing_free(c) for c in after] == [timing_free(c) for c in before]
 
 
+@pytest.mark.slow  # the tiny suite: 40-90 s here; make test-all runs it
 def test_a_killed_run_keeps_its_finished_cells(tmp_path: Path):
     suite = tmp_path / "tiny.yaml"
     suite.write_text(TINY)
@@ -129,7 +132,8 @@ def test_bad_suite_files_exit_2_with_one_line(tmp_path: Path, change, key):
     result = runner.invoke(app, ["bench-suite", "--suite", str(path), "--out", str(tmp_path / "out")])
     assert result.exit_code == 2, result.output
     lines = [line for line in result.stderr.splitlines() if line.strip()]
-    assert len(lines) == 1 and str(path) in lines[0] and key in lines[0], lines
+    # The exact key, not a substring: "obstacles" is in every obstacles[i]... message too.
+    assert len(lines) == 1 and f"{path}: {key}: expected " in lines[0], lines
     assert not (tmp_path / "out").exists()
 
 

@@ -11,8 +11,7 @@ import yaml
 
 from quadclimb.kinematics import get_kinematics
 from quadclimb.lowlevel.rollout import WorldPool
-from quadclimb.lowlevel.tasks import task_start_feet
-from quadclimb.lowlevel.tasks import load_tasks
+from quadclimb.lowlevel.tasks import load_tasks, task_start_feet
 from quadclimb.scenarios import make_scenarios
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -12,8 +12,7 @@ import numpy as np
 import pytest
 
 from quadclimb.config import load_terrain, resolve_obstacle
-from quadclimb.terrain import Box
-from quadclimb.terrain import Terrain
+from quadclimb.terrain import Box, Terrain
 
 STEP = Box("step", [0.25, 0.0, 0.02], [0.30, 0.80, 0.04])  # step4cm: x 0.10..0.40, y -0.4..0.4
 DIAMOND = Box("diamond", [0.0, 0.0, 0.05], [0.2, 0.2, 0.1], 45.0)  # corners at +-0.1*sqrt(2)
@@ -201,6 +200,7 @@ def test_single_point_paths_match_batched() -> None:
     rng = np.random.default_rng(5)
     t = Terrain(RANDOM_BOXES)
     p = _random_points(rng, 60)
+    p_before = p.copy()
     near, dist = t.nearest_points_and_distances(p)
     np.testing.assert_array_equal(near, t.nearest_points(p))
     np.testing.assert_array_equal(dist, t.distances(p))
@@ -210,7 +210,9 @@ def test_single_point_paths_match_batched() -> None:
         pts1, d1 = t.nearest_points_and_distances_single(q)
         np.testing.assert_allclose(pts1, near[:, n], atol=1e-15)
         np.testing.assert_allclose(d1, dist[:, n], atol=1e-15)
-    assert np.all(q == p[-1])  # the single-point calls left their argument alone
+    # The single-point calls left their arguments alone (q is a row view of p, so compare with
+    # a copy taken before: comparing q with p[-1] would compare the array with itself).
+    np.testing.assert_array_equal(p, p_before)
 
 
 def test_shapes_and_read_only_state() -> None:
