@@ -60,12 +60,6 @@ def planner_settings(actions: int = 15, max_steps: int | None = None, gamma: flo
     return settings
 
 
-def _with_pitch(params: ControllerParams, pitch_weight: float | None) -> ControllerParams:
-    if pitch_weight is None:
-        return params
-    return ControllerParams.from_vector(params.to_vector(), pitch_weight=pitch_weight)
-
-
 def run_label_footsteps(
     obstacle: str,
     params_path: Path,
