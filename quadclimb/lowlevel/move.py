@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from quadclimb.kinematics import get_kinematics
+from quadclimb.kinematics import get_kinematics, support_margin
 from quadclimb.lowlevel.controller import ControllerSettings, FootController
 from quadclimb.lowlevel.params import ControllerParams
 from quadclimb.sim import World
@@ -105,6 +105,150 @@ def vertical_face_distance(
     return float(max(d.min(), 0.0))
 
 
+class FootMove:
+    """One single-foot move in progress, a control step at a time (what `move_foot` runs to the
+    end, and what the `FootMove-v0` environment exposes step by step).
+
+    Each control step: an increment of the 12 servo targets (`policy_delta()`: the
+    potential-field controller's, or any other policy's), bounded by the servo speed; the targets
+    are clipped to the joint limits and sent with the servo noise drawn from `rng`; one control
+    step of the simulator; then the state is measured and the move's end checked (module
+    docstring). `status` is None while the move goes on, then "reached" or a failure kind.
+    """
+
+    def __init__(
+        self,
+        world: World,
+        foot: int,
+        goal: np.ndarray,
+        params: ControllerParams,
+        rng: np.random.Generator,
+        settings: ControllerSettings = ControllerSettings(),
+        limits: MoveLimits = MoveLimits(),
+        servo_noise_std: float = 0.0,
+    ) -> None:
+        self.world, self.foot, self.settings, self.limits = world, foot, settings, limits
+        self.goal = np.asarray(goal, dtype=float)
+        self.rng, self.servo_noise_std = rng, servo_noise_std
+        self.kin = get_kinematics(world.robot)
+        self.support = [j for j in range(4) if j != foot]
+        self.omega = world.omega()
+        # One kinematics pass and one nearest-point query per control step, shared by the checks
+        # and the next controller step.
+        self.fk = self.kin.fk_and_jacobians(self.omega, with_cg=True)
+        self.feet_start = self.fk[0]
+        self.nearest = world.terrain.nearest_points_single(self.feet_start[foot])
+        self.controller = FootController(self.kin, world.terrain, params, foot, self.goal, self.feet_start, settings)
+        self.control_dt = world.settings.timestep * world.settings.steps_per_control
+        self.max_steps = int(round(limits.max_duration / self.control_dt))
+        self.max_delta = world.robot.max_velocity * self.control_dt  # rad per control step: servo speed
+        self.targets = world.targets
+        self._tip = math.radians(limits.tip_limit_deg)
+        self._explode_speed_sq = limits.explode_speed**2
+        self._sent = np.empty((self.max_steps, 12))
+        self._measured = np.empty((self.max_steps, 18))
+        self._margins = np.empty(self.max_steps)
+        self._xi: float | None = None  # ξ of the current state, if the controller computed it
+        self.min_face = math.inf
+        self.max_drift = 0.0
+        self._settled = 0
+        self.steps = 0
+        self.status: str | None = None if self.max_steps > 0 else "time_limit"
+        self.foot_error = float(np.linalg.norm(self.feet_start[foot] - self.goal))
+
+    def policy_delta(self) -> np.ndarray:
+        """The potential-field controller's increment of the 12 servo targets for the current
+        state: η ĝ* (joint part), scaled down as a whole to the servo speed rather than clipped
+        joint by joint (which would bend ĝ* out of the nullspace and push the support feet
+        against the ground). Call it once per control step: the controller keeps its phase."""
+        direction, self._xi = self.controller.direction(self.omega, self.fk, self.nearest)
+        delta = self.settings.step_size * direction[6:]
+        overshoot = float(np.max(np.abs(delta) / self.max_delta))
+        if overshoot > 1.0:
+            delta /= overshoot
+        return delta
+
+    def support_margin(self) -> float:
+        """ξ (m) of the current state: the CG's margin inside the three support feet."""
+        if self._xi is None:
+            feet, _, cg, _ = self.fk
+            self._xi = float(support_margin(feet[self.support, :2], cg[:2]))
+        return self._xi
+
+    def step(self, delta: np.ndarray) -> str | None:
+        """Apply one increment of the servo targets (rad, (12,), at most the servo speed per
+        joint; larger entries are clipped) and run one control step; returns `status`."""
+        if self.status is not None:
+            raise RuntimeError(f"the move has ended ({self.status})")
+        world, limits = self.world, self.limits
+        xi = self.support_margin()
+        delta = np.asarray(delta, dtype=float)
+        # The controller's own increment is already scaled to the servo speed (to within a
+        # rounding error, which must not be touched: plans are compared bit for bit).
+        if np.any(np.abs(delta) > self.max_delta * (1.0 + 1e-9)):
+            delta = np.clip(delta, -self.max_delta, self.max_delta)
+        self.targets = np.clip(self.targets + delta, world.robot.lower, world.robot.upper)
+        noise = self.servo_noise_std
+        command = self.targets if noise <= 0.0 else self.targets + self.rng.normal(0.0, noise, 12)
+        world.set_targets(command)
+        world.control_step()
+        k = self.steps
+        self.steps += 1
+        self._sent[k] = world.targets
+        self._margins[k] = xi
+        self._xi = None
+
+        omega = self.omega = world.omega()
+        self._measured[k] = omega
+        velocity = world.base_velocity()
+        if not np.all(np.isfinite(omega)) or float(velocity @ velocity) > self._explode_speed_sq:
+            self.status = "numerical"
+            return self.status
+        self.fk = self.kin.fk_and_jacobians(omega, with_cg=True)
+        feet = self.fk[0]
+        to_goal = feet[self.foot] - self.goal
+        self.foot_error = math.sqrt(float(to_goal @ to_goal))
+        drift = feet[self.support] - self.feet_start[self.support]
+        self.max_drift = max(self.max_drift, math.sqrt(float(np.einsum("ij,ij->i", drift, drift).max())))
+        terrain = world.terrain
+        self.nearest = terrain.nearest_points_single(feet[self.foot])
+        self.min_face = min(self.min_face, vertical_face_distance(terrain, feet[self.foot], world.robot.foot_radius, self.nearest))
+        contacts = world.contacts()
+        if contacts.non_foot_links:
+            self.status = "non_foot_contact"
+        elif abs(omega[3]) > self._tip or abs(omega[4]) > self._tip:
+            self.status = "tip_over"
+        elif self.max_drift > limits.slip_tolerance:
+            self.status = "support_slip"
+        elif self.foot_error < limits.goal_tolerance and contacts.feet[self.foot]:
+            self._settled += 1
+            if self._settled >= limits.settle_control_steps:
+                self.status = "reached"
+        else:
+            self._settled = 0
+        if self.status is None and self.steps >= self.max_steps:
+            self.status = "time_limit"
+        return self.status
+
+    def outcome(self, weights: RewardWeights = RewardWeights()) -> MoveOutcome:
+        """The move as it stands (`status` "time_limit" if it has not ended) and its reward."""
+        n = self.steps
+        outcome = MoveOutcome(
+            status=self.status or "time_limit",
+            duration=n * self.control_dt,
+            control_steps=n,
+            final_foot_error=self.foot_error,
+            min_face_distance=self.min_face,
+            max_support_drift=self.max_drift,
+            support_margin_trace=self._margins[:n].copy(),
+            targets=self._sent[:n].copy(),
+            base_positions=self._measured[:n, :3].copy(),
+            joint_positions=self._measured[:n, 6:].copy(),
+        )
+        outcome.reward = move_reward(outcome, weights)
+        return outcome
+
+
 def move_foot(
     world: World,
     foot: int,
@@ -118,98 +262,15 @@ def move_foot(
     on_control_step: Callable[[World], None] | None = None,
 ) -> MoveOutcome:
     """Move `foot` (0..3: LF, RF, LR, RR) to `goal` (3,) m, world frame (the foot centre, so
-    terrain height + foot radius for a foot on the ground), keeping the other three still.
+    terrain height + foot radius for a foot on the ground), keeping the other three still, with
+    the potential-field controller (`FootMove` driven by its own `policy_delta`).
 
     `rng` draws the servo target noise (std `servo_noise_std` rad, added to the commanded
     targets, never accumulated) — the PEGASUS scenarios freeze it. `on_control_step(world)`, if
     given, is called after each control step (rendering a GIF, logging)."""
-    kin = get_kinematics(world.robot)
-    terrain = world.terrain
-    radius = world.robot.foot_radius
-    support = [j for j in range(4) if j != foot]
-    omega = world.omega()
-    # One kinematics pass and one nearest-point query per control step, shared by the checks
-    # and the next controller step.
-    fk = kin.fk_and_jacobians(omega, with_cg=True)
-    feet_start = fk[0]
-    nearest = terrain.nearest_points_single(feet_start[foot])
-    controller = FootController(kin, terrain, params, foot, np.asarray(goal, dtype=float), feet_start, settings)
-    control_dt = world.settings.timestep * world.settings.steps_per_control
-    max_steps = int(round(limits.max_duration / control_dt))
-    max_delta = world.robot.max_velocity * control_dt  # rad per control step: servo speed
-    targets = world.targets
-    tip = math.radians(limits.tip_limit_deg)
-    explode_speed_sq = limits.explode_speed**2
-
-    sent = np.empty((max_steps, 12))
-    measured = np.empty((max_steps, 18))
-    margins = np.empty(max_steps)
-    min_face = math.inf
-    max_drift = 0.0
-    settled = 0
-    status = "time_limit"
-    steps = 0
-    foot_error = float(np.linalg.norm(feet_start[foot] - goal))
-    for steps in range(1, max_steps + 1):
-        direction, xi = controller.direction(omega, fk, nearest)
-        delta = settings.step_size * direction[6:]
-        # Servo speed: scale the whole step down rather than clipping joints one by one, which
-        # would bend ĝ* out of the nullspace and push the support feet against the ground.
-        overshoot = float(np.max(np.abs(delta) / max_delta))
-        if overshoot > 1.0:
-            delta /= overshoot
-        targets = np.clip(targets + delta, world.robot.lower, world.robot.upper)
-        command = targets if servo_noise_std <= 0.0 else targets + rng.normal(0.0, servo_noise_std, 12)
-        world.set_targets(command)
-        world.control_step()
-        sent[steps - 1] = world.targets
-        margins[steps - 1] = xi
+    move = FootMove(world, foot, goal, params, rng, settings, limits, servo_noise_std)
+    while move.status is None:
+        move.step(move.policy_delta())
         if on_control_step is not None:
             on_control_step(world)
-
-        omega = world.omega()
-        measured[steps - 1] = omega
-        velocity = world.base_velocity()
-        if not np.all(np.isfinite(omega)) or float(velocity @ velocity) > explode_speed_sq:
-            status = "numerical"
-            break
-        fk = kin.fk_and_jacobians(omega, with_cg=True)
-        feet = fk[0]
-        to_goal = feet[foot] - goal
-        foot_error = math.sqrt(float(to_goal @ to_goal))
-        drift = feet[support] - feet_start[support]
-        max_drift = max(max_drift, math.sqrt(float(np.einsum("ij,ij->i", drift, drift).max())))
-        nearest = terrain.nearest_points_single(feet[foot])
-        min_face = min(min_face, vertical_face_distance(terrain, feet[foot], radius, nearest))
-        contacts = world.contacts()
-        if contacts.non_foot_links:
-            status = "non_foot_contact"
-            break
-        if abs(omega[3]) > tip or abs(omega[4]) > tip:
-            status = "tip_over"
-            break
-        if max_drift > limits.slip_tolerance:
-            status = "support_slip"
-            break
-        if foot_error < limits.goal_tolerance and contacts.feet[foot]:
-            settled += 1
-            if settled >= limits.settle_control_steps:
-                status = "reached"
-                break
-        else:
-            settled = 0
-
-    outcome = MoveOutcome(
-        status=status,
-        duration=steps * control_dt,
-        control_steps=steps,
-        final_foot_error=foot_error,
-        min_face_distance=min_face,
-        max_support_drift=max_drift,
-        support_margin_trace=margins[:steps].copy(),
-        targets=sent[:steps].copy(),
-        base_positions=measured[:steps, :3].copy(),
-        joint_positions=measured[:steps, 6:].copy(),
-    )
-    outcome.reward = move_reward(outcome, weights)
-    return outcome
+    return move.outcome(weights)
