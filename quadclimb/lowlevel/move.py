@@ -70,6 +70,7 @@ class MoveOutcome:
     targets: np.ndarray  # (N, 12) servo targets sent, rad
     base_positions: np.ndarray  # (N, 3) m, measured after each control step
     joint_positions: np.ndarray  # (N, 12) rad, measured after each control step
+    body_rpy: np.ndarray  # (N, 3) rad, roll, pitch, yaw measured after each control step
     reward: MoveReward = field(default_factory=lambda: MoveReward(0.0, {}))
 
     @property
@@ -244,6 +245,7 @@ class FootMove:
             targets=self._sent[:n].copy(),
             base_positions=self._measured[:n, :3].copy(),
             joint_positions=self._measured[:n, 6:].copy(),
+            body_rpy=self._measured[:n, 3:6].copy(),
         )
         outcome.reward = move_reward(outcome, weights)
         return outcome
