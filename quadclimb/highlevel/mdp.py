@@ -108,6 +108,7 @@ class FootstepMDP:
         self.stance = nominal_stance(self.world.robot)
         self.heading = math.radians(terrain.start_yaw_deg)  # rad, the direction of travel
         self._rng = np.random.default_rng(0)  # noise-free moves never draw from it
+        self._servo_noise_std = 0.0  # rad; the planner's world has none (`set_servo_noise`)
 
     def close(self) -> None:
         self.world.close()
@@ -156,12 +157,19 @@ class FootstepMDP:
         return self.placements(state, [(dx, dy) for dx in self.settings.stride_dx for dy in self.settings.stride_dy])
 
     # -- transitions ----------------------------------------------------------------------
+    def set_servo_noise(self, std: float, rng: np.random.Generator) -> None:
+        """Gaussian noise of `std` rad on every servo target the following moves send, drawn
+        from `rng` (a `scenarios.Scenario.rng()`): for a noisy robot's world such as the
+        `FootstepClimb-v0` environment's, never for planning. `std` = 0 draws nothing."""
+        self._servo_noise_std, self._rng = float(std), rng
+
     def step(self, state: PlanState, action: FootAction) -> Transition:
         """F(s, a) and R(s, a): run the move from s in this MDP's simulator."""
         if action.foot != state.next_foot:
             raise ValueError(f"action moves {LEG_NAMES[action.foot]}, but {LEG_NAMES[state.next_foot]} is next")
         self.world.set_compact_state(state.compact)
-        outcome = move_foot(self.world, action.foot, np.array(action.target), self.params, self._rng, limits=self.limits)
+        outcome = move_foot(self.world, action.foot, np.array(action.target), self.params, self._rng, limits=self.limits,
+                            servo_noise_std=self._servo_noise_std)
         after = self._state_here(state.steps + 1, state.sim_time + outcome.duration)
         failed = not outcome.reached
         parts = {

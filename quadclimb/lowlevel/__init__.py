@@ -4,6 +4,8 @@ Pure-math parts, free of PyBullet and kinematics: `params` (the 20 parameters an
 `potentials` (each potential's value and gradient w.r.t. the moving foot, the support margin, the
 body angles and the support feet), `vortex` (the field around obstacle faces) and `phases`
 (which terms are on at a control step). `controller.py` chains them to the 18-d state.
+`PotentialFieldPolicy` (`policy.py`) is that controller as a policy for the `FootMove-v0`
+Gymnasium environment (`quadclimb.envs`); it imports no simulator either.
 """
 
 from quadclimb.lowlevel.params import (
@@ -18,6 +20,7 @@ from quadclimb.lowlevel.params import (
     upper_bounds,
 )
 from quadclimb.lowlevel.phases import ActiveTerms, PhaseTracker, active_terms
+from quadclimb.lowlevel.policy import PotentialFieldPolicy
 from quadclimb.lowlevel.potentials import (
     cg_potential,
     constraint_potential,
@@ -34,6 +37,7 @@ __all__ = [
     "ActiveTerms",
     "ControllerParams",
     "PhaseTracker",
+    "PotentialFieldPolicy",
     "active_terms",
     "cg_potential",
     "constraint_potential",
