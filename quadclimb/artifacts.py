@@ -41,6 +41,10 @@ class ArtifactError(Exception):
         self.file, self.key, self.expected = str(file), key, expected
         super().__init__(f"{self.file}: {key}: expected {expected}")
 
+    def __reduce__(self) -> tuple:
+        # As ConfigError's: picklable, so a worker's reaches the parent as itself.
+        return (type(self), (self.file, self.key, self.expected))
+
 
 def sha256_file(path: str | Path) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()

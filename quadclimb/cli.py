@@ -2,7 +2,8 @@
 prints. The conventions every command follows (issue 9):
 
 - shared options are spelled once, in `quadclimb.cli_options` (`--out/-o`, `--obstacle`,
-  `--params`, `--gif PATH`, `--noise-seed`, `--workers`, `--beam-width`, `--quiet`);
+  `--params`, `--gif PATH`, `--noise-seed`, `--workers`, `--backend`, `--ray-address`,
+  `--beam-width`, `--quiet`); every command with `--workers` builds its executor with `_executor`;
 - results go to stdout; progress bars (`quadclimb.progress`) and messages to stderr;
 - bad input (a config or artifact that does not validate) is one line on stderr naming the
   file, the key and what was expected, and exit code 2, never a traceback;
@@ -18,6 +19,7 @@ import contextlib
 import os
 import shlex
 import signal
+from enum import Enum
 from pathlib import Path
 from typing import Annotated, Any, Iterator, Optional
 
@@ -27,6 +29,8 @@ from quadclimb.artifacts import ArtifactError
 from quadclimb.checks import check_file
 from quadclimb.cli_options import (
     DEFAULT_WORKERS,
+    Backend,
+    BackendOption,
     BeamWidthOption,
     GifOption,
     NoiseSeedOption,
@@ -35,6 +39,7 @@ from quadclimb.cli_options import (
     OutOption,
     ParamsOption,
     QuietOption,
+    RayAddressOption,
     WorkersOption,
 )
 from quadclimb.experiments.report import write_report
@@ -49,7 +54,7 @@ from quadclimb.lowlevel.policy_search import SearchSettings
 from quadclimb.lowlevel.tasks import load_tasks
 from quadclimb.lowlevel.training import TrainingRun, evaluate_params, train
 from quadclimb.media import MediaDependencyError, render_start_pose
-from quadclimb.parallel import make_executor
+from quadclimb.parallel import Executor, make_executor
 from quadclimb.progress import progress_bars
 from quadclimb.resources import configs_dir, repo_relative
 from quadclimb.schema import ConfigError
@@ -107,20 +112,50 @@ def interruptible(kept: str) -> Iterator[None]:
 def _spelled(value: Any) -> str:
     """An option value as the recorded command spells it: paths relative to the repository (or
     the working directory), so no artifact names this machine's folders for a shipped file."""
+    if isinstance(value, Enum):
+        return str(value.value)
     if isinstance(value, Path) or (isinstance(value, str) and os.path.isabs(value)):
         return repo_relative(value)
     return str(value)
 
 
-def _command_line(ctx: typer.Context) -> str:
+def _source(ctx: typer.Context, name: str) -> str:
+    """Where an option's value came from: "COMMANDLINE", "ENVIRONMENT", "DEFAULT", ..."""
+    # By the enum member's name: typer vendors its own click (`typer._click`), which the package
+    # must not import (and `pip install .` has no separate click to import).
+    source = ctx.get_parameter_source(name)
+    return "" if source is None else source.name
+
+
+def _executor(ctx: typer.Context, workers: int, backend: Backend, ray_address: str | None) -> Executor:
+    """The executor of --workers, --backend and --ray-address (a context manager). With --backend
+    ray and no --workers, one Ray actor per CPU of the cluster: this machine's core count, the
+    local default, says nothing about a cluster. Without Ray installed, or with no cluster at
+    --ray-address, a ConfigError (one line, exit 2)."""
+    if backend is Backend.ray:
+        given = _source(ctx, "workers") in ("COMMANDLINE", "ENVIRONMENT")
+        return make_executor(workers if given else None, backend="ray", address=ray_address)
+    if ray_address is not None and _source(ctx, "ray_address") == "COMMANDLINE":  # RAY_ADDRESS alone is no mistake
+        raise ConfigError("<command line>", "--ray-address", "--backend ray with it (the local backend joins no cluster)")
+    return make_executor(workers)
+
+
+def _command_line(ctx: typer.Context, executor: Executor | None = None) -> str:
     """The running command with every option spelled out, defaults included, so an artifact
-    records exactly what made it (sys.argv would hide the defaults)."""
+    records exactly what made it (sys.argv would hide the defaults). Given the run's executor,
+    --workers is the number it has (a Ray cluster's CPUs when --workers was left out); a
+    --ray-address taken from RAY_ADDRESS is recorded only when the workers were Ray's."""
+    resolved = dict(ctx.params)
+    if executor is not None and "workers" in resolved:
+        resolved["workers"] = executor.workers
+    if resolved.get("backend") is not Backend.ray:
+        resolved.pop("ray_address", None)
     words = ["quadclimb", ctx.info_name or ""]
     for param in ctx.command.params:
         opts = getattr(param, "opts", None)
-        if not opts or not opts[0].startswith("-") or param.name not in ctx.params:
+        if not opts or not opts[0].startswith("-") or param.name not in resolved:
             continue  # arguments and unset parameters
-        value = ctx.params[param.name]
+        value = resolved[param.name]
         flag = max(opts, key=len)
         if getattr(param, "is_flag", False):
             if value:
@@ -185,6 +220,8 @@ def train_lowlevel(
     iterations: Annotated[int, typer.Option(help="Hill-climbing iterations.", min=0)] = 20,
     coords: Annotated[int, typer.Option(help="Parameters perturbed (+/-) per iteration.", min=1, max=20)] = 6,
     workers: WorkersOption = DEFAULT_WORKERS,
+    backend: BackendOption = Backend.local,
+    ray_address: RayAddressOption = None,
     seed: Annotated[int, typer.Option(help="Seeds the scenarios and the search's random choices.")] = 0,
     out: OutOption = Path("runs/lowlevel.yaml"),
     resume: Annotated[bool, typer.Option(help="Continue from the checkpoint beside --out.")] = False,
@@ -200,7 +237,7 @@ def train_lowlevel(
     settings = SearchSettings(iterations=iterations, coords_per_iteration=coords)
     run = TrainingRun(out)
     with interruptible(f"finished iterations are kept in {run.checkpoint}; rerun with --resume"), bad_input_exits():
-        with progress_bars(quiet) as bars:
+        with progress_bars(quiet) as bars, _executor(ctx, workers, backend, ray_address) as executor:
             search = bars.add("iterations", total=iterations)
             rollouts = bars.add("rollouts")
 
@@ -214,12 +251,13 @@ def train_lowlevel(
                 out,
                 scenarios,
                 seed,
-                workers,
+                executor.workers,
                 settings,
                 resume,
                 pitch_weight,
                 on_iteration,
-                command=_command_line(ctx),
+                executor=executor,
+                command=_command_line(ctx, executor),
                 on_rollouts=rollouts,
             )
     typer.echo(f"objective {state.objective:.4f}, moves reached {100 * state.success_rate:.1f}% after {state.iteration} iterations")
@@ -228,11 +266,14 @@ def train_lowlevel(
 
 @app.command("eval-lowlevel")
 def eval_lowlevel(
+    ctx: typer.Context,
     tasks: Annotated[Path, typer.Option(help="Single-foot tasks (YAML).", show_default=_shipped(DEFAULT_HELDOUT))] = DEFAULT_HELDOUT,
     params: ParamsOption = None,
     scenarios: Annotated[int, typer.Option(help="Noise scenarios per task.", min=1)] = 5,
     seed: Annotated[int, typer.Option(help="Seeds the scenarios (use one the search did not).")] = 1000,
     workers: WorkersOption = DEFAULT_WORKERS,
+    backend: BackendOption = Backend.local,
+    ray_address: RayAddressOption = None,
     pitch_weight: Annotated[Optional[float], typer.Option(help="Override the file's pitch term.", min=0.0)] = None,
     min_success: Annotated[float, typer.Option(help="Exit 1 when the fraction of moves reached is below this.", min=0.0, max=1.0)] = 0.0,
     quiet: QuietOption = False,
@@ -242,7 +283,7 @@ def eval_lowlevel(
     with interruptible("nothing to keep (eval-lowlevel writes no file); rerun it"), bad_input_exits():
         task_list = load_tasks(tasks)
         controller_params = load_params(chosen).with_pitch_weight(pitch_weight)
-        with progress_bars(quiet) as bars, make_executor(workers) as executor:
+        with progress_bars(quiet) as bars, _executor(ctx, workers, backend, ray_address) as executor:
             rollouts = bars.add("rollouts", total=len(task_list) * scenarios)
             summary = evaluate_params(controller_params, task_list, scenarios, seed, executor, progress=rollouts)
     typer.echo(
@@ -299,6 +340,8 @@ def label_footsteps_command(
     hand_labels: Annotated[Optional[Path], typer.Option(help="Optimal placements given by hand (YAML) instead of searching.")] = None,
     beam_width: BeamWidthOption = 10,
     workers: WorkersOption = DEFAULT_WORKERS,
+    backend: BackendOption = Backend.local,
+    ray_address: RayAddressOption = None,
     quiet: QuietOption = False,
 ) -> None:
     """One successful footstep sequence plus simulated suboptimal alternatives (section IV-C).
@@ -306,16 +349,17 @@ def label_footsteps_command(
     --out is the labels file (YAML); --beam-width the width of the progress-only search that
     finds the demonstration."""
     with interruptible("no labels written (the file is written once every state is labelled)"), bad_input_exits():
-        with progress_bars(quiet) as bars:
+        with progress_bars(quiet) as bars, _executor(ctx, workers, backend, ray_address) as executor:
             path, states, tuples = run_label_footsteps(
                 obstacle,
                 params or _default_params(),
                 out,
                 hand_labels,
-                workers,
+                executor.workers,
                 beam_width,
-                _command_line(ctx),
+                _command_line(ctx, executor),
                 bars.add("labelling").describe,
+                executor=executor,
             )
     typer.echo(f"wrote {path}: {states} states, {tuples} (state, optimal, suboptimal) tuples")
 
@@ -360,6 +404,8 @@ def plan(
     beam_width: BeamWidthOption = 10,
     actions: Annotated[int, typer.Option(help="Placements per footstep (paper: 15).")] = 15,
     workers: WorkersOption = DEFAULT_WORKERS,
+    backend: BackendOption = Backend.local,
+    ray_address: RayAddressOption = None,
     max_steps: Annotated[Optional[int], typer.Option(help="Footsteps before giving up.", min=1)] = None,
     greedy: Annotated[bool, typer.Option(help="One-step lookahead (eq. 7) instead of beam search.")] = False,
     out: OutOption = None,
@@ -373,7 +419,7 @@ def plan(
     its best plan so far, marked stop_reason "interrupted"."""
     with interruptible("no plan written (the search had not started)"), bad_input_exits():
         depths = planner_settings(actions, max_steps).max_steps
-        with progress_bars(quiet) as bars:
+        with progress_bars(quiet) as bars, _executor(ctx, workers, backend, ray_address) as executor:
             search = bars.add("depth", total=depths)
 
             def on_depth(depth, beam, best) -> None:
@@ -386,14 +432,15 @@ def plan(
                 value,
                 beam_width,
                 actions,
-                workers,
+                executor.workers,
                 max_steps,
                 greedy,
                 out,
                 gif,
-                _command_line(ctx),
+                _command_line(ctx, executor),
                 on_depth=on_depth,
                 on_moves=lambda moves: search.note(moves=f"{moves} moves simulated"),
+                executor=executor,
             )
     best = result.best
     verdict = "reached the goal" if result.success else f"did not reach the goal ({result.search.stop_reason})"
@@ -408,8 +455,11 @@ def plan(
 
 @app.command("bench-suite")
 def bench_suite(
+    ctx: typer.Context,
     suite: Annotated[Path, typer.Option(help="Suite file (configs/suites/*.yaml).")],
     workers: WorkersOption = DEFAULT_WORKERS,
+    backend: BackendOption = Backend.local,
+    ray_address: RayAddressOption = None,
     out: OutOption = None,
     quiet: QuietOption = False,
 ) -> None:
@@ -420,7 +470,7 @@ def bench_suite(
         spec = load_suite(suite)
     out_dir = out or Path("results") / spec.name
     with interruptible(f"finished cells are kept in {out_dir}; rerun to continue"), bad_input_exits():
-        with progress_bars(quiet) as bars, make_executor(workers) as executor:
+        with progress_bars(quiet) as bars, _executor(ctx, workers, backend, ray_address) as executor:
             cells = bars.add("cells", total=len(spec.cells))
             document = SuiteRun(spec, out_dir, executor, say=lambda line: typer.echo(line, err=True), on_cell=cells).run()
         write_report(out_dir)

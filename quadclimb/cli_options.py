@@ -9,13 +9,17 @@ that command's description, so the shared help stays true everywhere:
 - `--params PATH`: low-level controller parameters, by default the shipped trained ones;
 - `--gif PATH`: also render the motion to this GIF;
 - `--noise-seed N`: run under the noise model's perturbations drawn from this seed;
-- `--workers N`: worker processes, by default the machine's core count;
+- `--workers N`: worker processes, by default the machine's core count (with `--backend ray`,
+  Ray actors, by default one per CPU of the cluster);
+- `--backend local|ray` and `--ray-address ADDRESS` (or `RAY_ADDRESS`): where the workers run,
+  wherever a command has `--workers`;
 - `--beam-width N`: the footstep beam search's width (image sizes are `--width/--height`);
 - `--quiet/-q`: no progress bar (there is none anyway when stderr is not a terminal).
 """
 
 from __future__ import annotations
 
+from enum import Enum
 from pathlib import Path
 from typing import Annotated, Optional
 
@@ -52,8 +56,35 @@ WorkersOption = Annotated[
     typer.Option(
         "--workers",
         min=1,
-        help="Worker processes (results do not depend on it).",
-        show_default=f"{DEFAULT_WORKERS}, the core count",
+        help="Worker processes, or with --backend ray Ray actors (results do not depend on it).",
+        show_default=f"{DEFAULT_WORKERS}, the core count; with --backend ray, the cluster's CPUs",
+    ),
+]
+
+
+class Backend(str, Enum):
+    """`--backend`: the executors of `quadclimb.parallel`."""
+
+    local = "local"
+    ray = "ray"
+
+
+BackendOption = Annotated[
+    Backend,
+    typer.Option(
+        "--backend",
+        case_sensitive=False,
+        help="Where the workers run: local processes, or Ray actors on the cluster of --ray-address "
+        "(pip install 'quadclimb\\[cluster]'). Results do not depend on it.",
+    ),
+]
+RayAddressOption = Annotated[
+    Optional[str],
+    typer.Option(
+        "--ray-address",
+        envvar="RAY_ADDRESS",
+        help="With --backend ray: the cluster to join, 'auto' (the one `ray start` made on this machine) "
+        "or HEAD_IP:6379; unset: a Ray instance on this machine for this run.",
     ),
 ]
 BeamWidthOption = Annotated[

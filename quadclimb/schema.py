@@ -51,6 +51,11 @@ class ConfigError(Exception):
         self.expected = _one_line(expected)
         super().__init__(f"{self.file}: {self.key}: expected {self.expected}")
 
+    def __reduce__(self) -> tuple:
+        # Rebuilt from its three parts, so one raised in a worker process (a pool's, a Ray
+        # actor's) reaches the parent as itself, still one line, instead of breaking the pool.
+        return (type(self), (self.file, self.key, self.expected))
+
 
 def is_number(value: Any) -> bool:
     """The one rule for "a number" in any config or artifact: a finite real, never a bool (Python

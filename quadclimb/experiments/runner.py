@@ -50,7 +50,7 @@ def cell_dir(out: Path, obstacle: str, method: str) -> Path:
 
 
 class SuiteRun:
-    """One run of a suite into `out` with `executor` (from `policy_search.make_executor`)."""
+    """One run of a suite into `out` with `executor` (from `quadclimb.parallel.make_executor`)."""
 
     def __init__(
         self,

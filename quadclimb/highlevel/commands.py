@@ -3,10 +3,11 @@ the CLI only parses and prints."""
 
 from __future__ import annotations
 
+import contextlib
 from dataclasses import asdict, replace
 from datetime import datetime, timezone
 from pathlib import Path
-from typing import Callable
+from typing import Callable, Iterator
 
 import numpy as np
 
@@ -34,7 +35,7 @@ from quadclimb.highlevel.value import (
     save_value,
 )
 from quadclimb.lowlevel.params import ControllerParams, load_params
-from quadclimb.parallel import make_executor
+from quadclimb.parallel import Executor, make_executor
 from quadclimb.resources import configs_dir, data_root
 from quadclimb.schema import ConfigError
 from quadclimb.sim import SimSettings
@@ -69,22 +70,34 @@ def run_label_footsteps(
     beam_width: int,
     command: str,
     say: Callable[[str], None],
+    executor: Executor | None = None,
 ) -> tuple[Path, int, int]:
     """Returns (labels file, distinct states, tuples). `beam_width`: the progress-only search
-    that finds the demonstration; `say(text)` reports what is being done (a progress bar)."""
+    that finds the demonstration; `say(text)` reports what is being done (a progress bar).
+    `executor`: the caller's (kept open), else `make_executor(workers)` for this call."""
     path = resolve_obstacle(obstacle)
     terrain = load_terrain(path)
     params = load_params(params_path)
     hand = load_hand_labels(hand_labels) if hand_labels is not None else None
     settings = planner_settings()
-    with make_executor(workers) as executor:
-        labelled = label_footsteps(terrain, params, settings, executor, width=beam_width, hand_steps=hand, on_progress=say)
+    with _own_or(executor, workers) as running:
+        labelled = label_footsteps(terrain, params, settings, running, width=beam_width, hand_steps=hand, on_progress=say)
     configs = {"obstacle": path, "params": params_path}
     if hand_labels is not None:
         configs["hand_labels"] = hand_labels
     prov = provenance(command=command, seed=None, configs=configs, planner_settings=_plain(settings))
     save_labels(out, labelled, prov)
     return out, len(labelled), sum(len(s.suboptimal) for s in labelled)
+
+
+@contextlib.contextmanager
+def _own_or(executor: Executor | None, workers: int) -> Iterator[Executor]:
+    """The caller's executor, left open; else one of `workers` processes, closed on the way out."""
+    if executor is not None:
+        yield executor
+        return
+    with make_executor(workers) as own:
+        yield own
 
 
 def _plain(settings: PlannerSettings) -> dict:
@@ -178,9 +191,11 @@ def run_plan(
     command: str,
     on_depth: Callable[[int, tuple[Node, ...], Node], None] | None = None,
     on_moves: Callable[[int], None] | None = None,
+    executor: Executor | None = None,
 ) -> tuple[PlanResult, Path]:
     """Plan, write the plan directory (`out`, default `default_plan_dir`) and, with `gif`, render
-    the plan's open-loop replay to that file. `on_depth` and `on_moves` as in `plan_footsteps`.
+    the plan's open-loop replay to that file. `on_depth` and `on_moves` as in `plan_footsteps`;
+    `executor` the caller's (kept open), else `make_executor(workers)` for the search.
 
     Interrupted (KeyboardInterrupt, or SIGTERM made one by the CLI) once the search has started,
     it still writes the best plan so far, its `totals.stop_reason` "interrupted", then re-raises
@@ -202,9 +217,9 @@ def run_plan(
         return write_plan(result, out_dir, terrain, params, prov, SimSettings())
 
     try:
-        with make_executor(workers) as executor:
+        with _own_or(executor, workers) as running:
             result = plan_footsteps(
-                terrain, params, fit.value, executor, width=width, settings=settings, greedy=greedy, on_depth=on_depth, on_moves=on_moves
+                terrain, params, fit.value, running, width=width, settings=settings, greedy=greedy, on_depth=on_depth, on_moves=on_moves
             )
     except PlanInterrupted as stop:
         partial = stop.result
