@@ -4,7 +4,7 @@
 # Copies the repository's files (tracked and new, not ignored: what a clone would hold, without
 # the checkout's build/ leftovers) to a temporary folder, installs that with
 # `pip install -c constraints.txt .` (not editable) into a fresh venv, and from another temporary
-# folder runs `quadclimb show` and a narrow `quadclimb plan`, so the URDF, obstacles, parameters
+# folder runs `quadclimb show` and `quadclimb plan`, so the URDF, obstacles, parameters
 # and value weights must all come from the installed package. Exits non-zero at the first
 # failure. Not part of `make test`: it installs everything into a new venv (about a minute here).
 #
@@ -45,13 +45,12 @@ step "quadclimb show --obstacle step4cm --out step4cm.png"
 "$qc" show --obstacle step4cm --out step4cm.png
 [ -s step4cm.png ] || { echo "FAIL: show wrote no step4cm.png" >&2; exit 1; }
 
-step "quadclimb plan --obstacle step4cm --beam-width 2 --workers 2 --out plan"
-# plan exits 1 when the beam does not reach the goal (width 2 does not, on this step) and still
-# writes its best partial plan: that is the planner's answer, not a broken install. A crash exits
-# 1 too, but writes no plan, which the check below catches.
+step "quadclimb plan --obstacle step4cm --workers 2 --out plan"
+# The paper's planner (width 10) with the shipped artifacts: it climbs the step (about 100 s on 2
+# cores here), which only works if the wheel's parameters, value and obstacles are all found.
 status=0
-"$qc" plan --obstacle step4cm --beam-width 2 --workers 2 --out plan || status=$?
-[ "$status" -le 1 ] || { echo "FAIL: plan exited $status" >&2; exit 1; }
+"$qc" plan --obstacle step4cm --workers 2 --out plan || status=$?
+[ "$status" -eq 0 ] || { echo "FAIL: plan exited $status (0 = climbed)" >&2; exit 1; }
 step "quadclimb check plan/plan.json"
 "$qc" check plan/plan.json
 
