@@ -179,15 +179,20 @@ class FootMove:
     def step(self, delta: np.ndarray) -> str | None:
         """Apply one increment of the servo targets (rad, (12,), at most the servo speed per
         joint; larger entries are clipped) and run one control step; returns `status`."""
+        delta = np.asarray(delta, dtype=float)
+        # Within a rounding error of the bound is left alone: the controller's own increment is
+        # scaled to the servo speed, and plans are compared bit for bit.
+        if np.any(np.abs(delta) > self.max_delta * (1.0 + 1e-9)):
+            delta = np.clip(delta, -self.max_delta, self.max_delta)
+        return self._advance(delta)
+
+    def _advance(self, delta: np.ndarray) -> str | None:
+        """`step` for an increment already within the servo speed (`policy_delta`'s): the move
+        loop skips the bound check every control step."""
         if self.status is not None:
             raise RuntimeError(f"the move has ended ({self.status})")
         world, limits = self.world, self.limits
         xi = self.support_margin()
-        delta = np.asarray(delta, dtype=float)
-        # The controller's own increment is already scaled to the servo speed (to within a
-        # rounding error, which must not be touched: plans are compared bit for bit).
-        if np.any(np.abs(delta) > self.max_delta * (1.0 + 1e-9)):
-            delta = np.clip(delta, -self.max_delta, self.max_delta)
         self.targets = np.clip(self.targets + delta, world.robot.lower, world.robot.upper)
         noise = self.servo_noise_std
         command = self.targets if noise <= 0.0 else self.targets + self.rng.normal(0.0, noise, 12)
@@ -272,7 +277,7 @@ def move_foot(
     given, is called after each control step (rendering a GIF, logging)."""
     move = FootMove(world, foot, goal, params, rng, settings, limits, servo_noise_std)
     while move.status is None:
-        move.step(move.policy_delta())
+        move._advance(move.policy_delta())  # already within the servo speed
         if on_control_step is not None:
             on_control_step(world)
     return move.outcome(weights)
