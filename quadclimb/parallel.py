@@ -51,9 +51,13 @@ class Executor(Protocol):
         items: Sequence[Any],
         context: Callable[[], Any] | None = None,
         progress: Callable[[int], None] | None = None,
+        chunksize: int | None = None,
     ) -> list[R]:
         """`[fn(item) for item in items]`, or `[fn(ctx, item) ...]` with this worker's instance
-        `ctx` of `context()` when a context factory is given."""
+        `ctx` of `context()` when a context factory is given. `chunksize`: items handed to a
+        worker at a time (None: a quarter of each worker's share, which spares the messages of
+        many short items; 1 suits items of seconds each, whose last chunk would otherwise keep
+        one worker busy while the others wait)."""
         ...
 
     def close(self) -> None: ...
@@ -84,6 +88,7 @@ class SerialExecutor:
         items: Sequence[Any],
         context: Callable[[], Any] | None = None,
         progress: Callable[[int], None] | None = None,
+        chunksize: int | None = None,
     ) -> list[R]:
         if context is not None and context not in self._contexts:
             self._contexts[context] = context()
@@ -146,8 +151,9 @@ class ProcessExecutor:
         items: Sequence[Any],
         context: Callable[[], Any] | None = None,
         progress: Callable[[int], None] | None = None,
+        chunksize: int | None = None,
     ) -> list[R]:
-        chunk = max(1, math.ceil(len(items) / (self.workers * 4)))
+        chunk = chunksize or max(1, math.ceil(len(items) / (self.workers * 4)))
         out: list[R] = []
         for result in self._pool.map(_call_in_worker, [(fn, context, item) for item in items], chunksize=chunk):
             out.append(result)
@@ -331,9 +337,10 @@ class RayExecutor:
         items: Sequence[Any],
         context: Callable[[], Any] | None = None,
         progress: Callable[[int], None] | None = None,
+        chunksize: int | None = None,
     ) -> list[R]:
         ray = self._ray
-        chunk = max(1, math.ceil(len(items) / (self.workers * 4)))
+        chunk = chunksize or max(1, math.ceil(len(items) / (self.workers * 4)))
         todo = collections.deque(range(0, len(items), chunk))
         out: list[Any] = [None] * len(items)
         running: dict[Any, tuple[Any, int]] = {}  # result ref -> (actor, first item index)
