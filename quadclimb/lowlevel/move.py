@@ -7,7 +7,11 @@ A move ends as
   building after touchdown and lift a support foot — DESIGN.md);
 - or failed: `time_limit`, `tip_over` (|roll| or |pitch| beyond `tip_limit_deg`), `support_slip`
   (a support foot drifted beyond `slip_tolerance` from where it started), `non_foot_contact` (a
-  link other than a foot touched the terrain), `numerical` (NaN or an exploding state).
+  link other than a foot touched the terrain), `numerical` (NaN or an exploding state);
+- or, with `MoveLimits.early_ends` (the planner's, not the policy search's), ended early because it
+  cannot succeed (`EarlyEnds`): `stalled`, `unsupported`, `tipping`, `foot_on_face`. An early end
+  only ever turns a move that goes on into a failure, so a move that is reached with early ends
+  has exactly the trajectory it has without them.
 
 Its reward is a total plus named parts, keyed like `RewardWeights`: `time` (−seconds taken),
 `face_proximity` (how close the moving foot passed to a vertical obstacle face), `failure`.
@@ -15,6 +19,7 @@ Its reward is a total plus named parts, keyed like `RewardWeights`: `time` (−s
 
 from __future__ import annotations
 
+import copy
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -24,15 +29,47 @@ import numpy as np
 from quadclimb.kinematics import get_kinematics, support_margin
 from quadclimb.lowlevel.controller import ControllerSettings, FootController
 from quadclimb.lowlevel.params import ControllerParams
+from quadclimb.lowlevel.phases import active_terms
 from quadclimb.sim import World
 from quadclimb.terrain import Terrain
 
-FAILURE_KINDS = ("time_limit", "tip_over", "support_slip", "non_foot_contact", "numerical")
+EARLY_END_KINDS = ("stalled", "unsupported", "tipping", "foot_on_face")
+FAILURE_KINDS = ("time_limit", "tip_over", "support_slip", "non_foot_contact", "numerical", *EARLY_END_KINDS)
+
+
+@dataclass(frozen=True)
+class EarlyEnds:
+    """Ends of a move that cannot succeed, before its time limit or a fall (issue 10). Thresholds
+    from the moves an exhaustive width-10 search simulates (`scripts/measure_moves.py`; counts of
+    failed / reached moves each rule would have ended, step2_6cm then step4cm):
+
+    - `stalled`: the moving foot's best distance to the goal has not improved by
+      `stall_progress` within `stall_window_s` (2 mm in 2 s: 4 / 0 and 16 / 5; in 1.5 s the
+      4 cm step loses 22 reached moves);
+    - `unsupported`: the CG has been more than `-unsupported_margin` outside the support triangle
+      (ξ below it) for `unsupported_s` (10 mm for 0.25 s: 0 / 0 and 45 / 0, saving 60 s of the
+      515 s of failed moves on step4cm; reached moves dip to ξ = -26 mm, but not for long);
+    - `tipping`: |roll| or |pitch| above `tipping_deg` and, at its current rate, beyond the tip
+      limit within `tipping_horizon_s` (no simulated move tilted beyond 8 deg, so it never fired
+      on either);
+    - `foot_on_face`: the moving foot has been touching the terrain within `face_distance` of a
+      vertical face (not on a top) for `face_contact_s`: pressed against a step's face.
+    """
+
+    stall_window_s: float = 2.0
+    stall_progress: float = 0.002  # m
+    unsupported_margin: float = -0.010  # m of ξ
+    unsupported_s: float = 0.25
+    tipping_deg: float = 10.0
+    tipping_horizon_s: float = 0.25
+    face_distance: float = 0.001  # m, foot surface to the face
+    face_contact_s: float = 0.25
 
 
 @dataclass(frozen=True)
 class MoveLimits:
-    """When a move counts as reached or failed (not learned; DESIGN.md)."""
+    """When a move counts as reached or failed (not learned; DESIGN.md). `early_ends`: None runs
+    every move until it is reached, fails or times out (the policy search and replays do)."""
 
     goal_tolerance: float = 0.004  # m, foot centre to u_g
     settle_control_steps: int = 1  # consecutive control steps in contact within tolerance
@@ -40,6 +77,7 @@ class MoveLimits:
     tip_limit_deg: float = 20.0
     slip_tolerance: float = 0.010  # m, drift of any support foot from its start
     explode_speed: float = 5.0  # m/s of the body: beyond this the simulation has blown up
+    early_ends: EarlyEnds | None = None
 
 
 @dataclass(frozen=True)
@@ -149,6 +187,10 @@ class FootMove:
         self._sent = np.empty((self.max_steps, 12))
         self._measured = np.empty((self.max_steps, 18))
         self._margins = np.empty(self.max_steps)
+        # The moving foot's position and contact after each step: what `fork` needs to judge the
+        # same steps against another goal.
+        self._foot_trace = np.empty((self.max_steps, 3))
+        self._foot_touching = np.empty(self.max_steps, dtype=bool)
         self._xi: float | None = None  # ξ of the current state, if the controller computed it
         self.min_face = math.inf
         self.max_drift = 0.0
@@ -156,6 +198,16 @@ class FootMove:
         self.steps = 0
         self.status: str | None = None if self.max_steps > 0 else "time_limit"
         self.foot_error = float(np.linalg.norm(self.feet_start[foot] - self.goal))
+        self._early = limits.early_ends
+        if self._early is not None:
+            e, dt = self._early, self.control_dt
+            self._stall_steps = max(1, int(round(e.stall_window_s / dt)))
+            self._unsupported_steps = max(1, int(round(e.unsupported_s / dt)))
+            self._face_steps = max(1, int(round(e.face_contact_s / dt)))
+            self._tipping = math.radians(e.tipping_deg)
+            self._best_error = np.empty(self.max_steps)  # best foot distance to the goal so far
+            self._unsupported_run = self._face_run = 0
+            self._tilt = max(abs(float(self.omega[3])), abs(float(self.omega[4])))
 
     def policy_delta(self) -> np.ndarray:
         """The potential-field controller's increment of the 12 servo targets for the current
@@ -218,8 +270,11 @@ class FootMove:
         self.max_drift = max(self.max_drift, math.sqrt(float(np.einsum("ij,ij->i", drift, drift).max())))
         terrain = world.terrain
         self.nearest = terrain.nearest_points_single(feet[self.foot])
-        self.min_face = min(self.min_face, vertical_face_distance(terrain, feet[self.foot], world.robot.foot_radius, self.nearest))
+        face = vertical_face_distance(terrain, feet[self.foot], world.robot.foot_radius, self.nearest)
+        self.min_face = min(self.min_face, face)
         contacts = world.contacts()
+        self._foot_trace[k] = feet[self.foot]
+        self._foot_touching[k] = contacts.feet[self.foot]
         if contacts.non_foot_links:
             self.status = "non_foot_contact"
         elif abs(omega[3]) > self._tip or abs(omega[4]) > self._tip:
@@ -232,9 +287,83 @@ class FootMove:
                 self.status = "reached"
         else:
             self._settled = 0
+        if self.status is None and self._early is not None:
+            self.status = self._early_end(k, xi, omega, face, bool(contacts.feet[self.foot]))
         if self.status is None and self.steps >= self.max_steps:
             self.status = "time_limit"
         return self.status
+
+    def _early_end(self, k: int, xi: float, omega: np.ndarray, face: float, foot_touching: bool) -> str | None:
+        """The `EarlyEnds` kind that ends the move at control step `k`, or None."""
+        e = self._early
+        best = self._best_error
+        best[k] = self.foot_error if k == 0 else min(best[k - 1], self.foot_error)
+        w = self._stall_steps
+        if k >= w and best[k] > best[k - w] - e.stall_progress:
+            return "stalled"
+        self._unsupported_run = self._unsupported_run + 1 if xi < e.unsupported_margin else 0
+        if self._unsupported_run >= self._unsupported_steps:
+            return "unsupported"
+        tilt = max(abs(float(omega[3])), abs(float(omega[4])))
+        rate = (tilt - self._tilt) / self.control_dt
+        self._tilt = tilt
+        if tilt > self._tipping and tilt + rate * e.tipping_horizon_s > self._tip:
+            return "tipping"
+        self._face_run = self._face_run + 1 if (foot_touching and face <= e.face_distance) else 0
+        if self._face_run >= self._face_steps:
+            return "foot_on_face"
+        return None
+
+    # -- one centering phase for several goals -----------------------------------------------
+    def centering_next(self) -> bool:
+        """Whether the next control step belongs to the centering phase (`phases`), in which the
+        goal plays no part: goal, vortex and surface terms are off, only the CG, orientation and
+        constraint terms move the body over four planted feet."""
+        feet, _, cg, _ = self.fk
+        xi = float(support_margin(feet[self.support, :2], cg[:2]))  # the controller's own ξ
+        return active_terms(self.steps, xi, self.controller.phases.centering, self.controller.params).centering
+
+    def fork(self, goal: np.ndarray) -> FootMove | None:
+        """This move as it would stand had it been heading for `goal` from the start: for a move
+        that has run only centering steps (`centering_next` was True before each), so the world
+        is in the same state for every goal. The copy shares the world; restore the world to the
+        state of the fork point before running it. The goal-dependent checks (the foot reached,
+        `stalled`) are replayed over the steps done; None if one would have ended the move there
+        (run that goal from the start instead). Noise-free moves only: with servo noise the
+        copies would share the noise generator."""
+        if self.servo_noise_std > 0.0:
+            raise ValueError("fork() needs a noise-free move (the copies would share the noise generator)")
+        if self.status in ("reached", "stalled"):
+            return None  # ended by this move's own goal: another goal may not have ended there
+        goal = np.asarray(goal, dtype=float)
+        n, limits = self.steps, self.limits
+        offsets = self._foot_trace[:n] - goal
+        errors = [math.sqrt(float(d @ d)) for d in offsets]  # exactly as `_advance` computes them
+        settled = 0
+        for k in range(n):
+            if errors[k] < limits.goal_tolerance and self._foot_touching[k]:
+                settled += 1
+                if settled >= limits.settle_control_steps:
+                    return None
+            else:
+                settled = 0
+        child = copy.copy(self)
+        child.goal = goal
+        child.controller = copy.copy(self.controller)
+        child.controller.goal = goal
+        child.controller.phases = copy.copy(self.controller.phases)
+        for name in ("targets", "_sent", "_measured", "_margins", "_foot_trace", "_foot_touching"):
+            setattr(child, name, getattr(self, name).copy())
+        child._settled = settled
+        child.foot_error = errors[-1] if n else float(np.linalg.norm(self.feet_start[self.foot] - goal))
+        if self._early is not None:
+            child._best_error = self._best_error.copy()
+            if n:
+                child._best_error[:n] = np.minimum.accumulate(errors)
+                w, best = self._stall_steps, child._best_error
+                if any(best[k] > best[k - w] - self._early.stall_progress for k in range(w, n)):
+                    return None
+        return child
 
     def outcome(self, weights: RewardWeights = RewardWeights()) -> MoveOutcome:
         """The move as it stands (`status` "time_limit" if it has not ended) and its reward."""
