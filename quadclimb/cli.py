@@ -408,15 +408,20 @@ def plan(
     ray_address: RayAddressOption = None,
     max_steps: Annotated[Optional[int], typer.Option(help="Footsteps before giving up.", min=1)] = None,
     greedy: Annotated[bool, typer.Option(help="One-step lookahead (eq. 7) instead of beam search.")] = False,
+    no_screen: Annotated[
+        bool, typer.Option("--no-screen", help="Simulate every placement to its end (the paper's exhaustive planner).")
+    ] = False,
     out: OutOption = None,
     gif: GifOption = None,
     quiet: QuietOption = False,
 ) -> None:
     """Plan footsteps over an obstacle by beam search with the learned value function.
 
-    --out is the plan directory (default runs/plan-<obstacle>-<time>/); --gif renders the plan's
-    open-loop replay. Exit 1 when the goal is not reached. An interrupted search still writes
-    its best plan so far, marked stop_reason "interrupted"."""
+    By default placements the kinematics rule out are not simulated, the rest only while they
+    can still enter the beam, and moves that cannot succeed end early; --no-screen simulates
+    everything. --out is the plan directory (default runs/plan-<obstacle>-<time>/); --gif renders
+    the plan's open-loop replay. Exit 1 when the goal is not reached. An interrupted search
+    still writes its best plan so far, marked stop_reason "interrupted"."""
     with interruptible("no plan written (the search had not started)"), bad_input_exits():
         depths = planner_settings(actions, max_steps).max_steps
         with progress_bars(quiet) as bars, _executor(ctx, workers, backend, ray_address) as executor:
@@ -441,6 +446,7 @@ def plan(
                 on_depth=on_depth,
                 on_moves=lambda moves: search.note(moves=f"{moves} moves simulated"),
                 executor=executor,
+                exhaustive=no_screen,
             )
     best = result.best
     verdict = "reached the goal" if result.success else f"did not reach the goal ({result.search.stop_reason})"
@@ -460,19 +466,24 @@ def bench_suite(
     workers: WorkersOption = DEFAULT_WORKERS,
     backend: BackendOption = Backend.local,
     ray_address: RayAddressOption = None,
+    no_screen: Annotated[
+        bool, typer.Option("--no-screen", help="Plan with the exhaustive planner (every placement simulated to its end).")
+    ] = False,
     out: OutOption = None,
     quiet: QuietOption = False,
 ) -> None:
     """Run an experiment suite (obstacles x methods); finished cells are kept and skipped on rerun.
 
-    --out is the results directory (default results/<suite name>/)."""
+    A cell made with the other planner (--no-screen or not) is recomputed. --out is the results
+    directory (default results/<suite name>/)."""
     with bad_input_exits():
         spec = load_suite(suite)
     out_dir = out or Path("results") / spec.name
     with interruptible(f"finished cells are kept in {out_dir}; rerun to continue"), bad_input_exits():
         with progress_bars(quiet) as bars, _executor(ctx, workers, backend, ray_address) as executor:
             cells = bars.add("cells", total=len(spec.cells))
-            document = SuiteRun(spec, out_dir, executor, say=lambda line: typer.echo(line, err=True), on_cell=cells).run()
+            document = SuiteRun(spec, out_dir, executor, say=lambda line: typer.echo(line, err=True), on_cell=cells,
+                                exhaustive=no_screen).run()
         write_report(out_dir)
     cells_done = document["cells"]
     typer.echo(

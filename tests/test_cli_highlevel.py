@@ -291,3 +291,37 @@ def test_sigterm_during_plan_keeps_the_best_partial_plan(tmp_path: Path):
     assert plan.document["success"] is False and plan.document["totals"]["stop_reason"] == "interrupted"
     assert 1 <= len(plan.document["footsteps"]) < 30
     assert all(f["status"] == "reached" for f in plan.document["footsteps"])
+
+
+EDGE_STEP = """name: edge_step
+description: A 3 cm step whose face lies where the front feet's third placement lands.
+start: {x: 0.0, y: 0.0, yaw_deg: 0.0}
+goal: {x: 0.30}
+friction: 1.0
+boxes:
+  - {name: step, center: [0.255, 0.0, 0.015], size: [0.30, 0.80, 0.03], yaw_deg: 0.0}
+"""
+
+
+def test_plan_screens_placements_and_no_screen_simulates_them(tmp_path: Path):
+    """The left front foot's placements at dx = -1, 1, 3, 5, 7 cm from x = 0.075 m: the 3 cm one
+    lands on the rim at x = 0.105 m and is screened out `on_edge`; --no-screen simulates it."""
+    obstacle = tmp_path / "edge_step.yaml"
+    obstacle.write_text(EDGE_STEP)
+    value = progress_value(tmp_path / "progress.yaml")
+    plans = {}
+    for flag in ([], ["--no-screen"]):
+        out = tmp_path / ("exhaustive" if flag else "screened")
+        args = ["plan", "--obstacle", str(obstacle), "--params", str(DEFAULT_INITIAL_PARAMS), "--value", str(value),
+                "--beam-width", "1", "--actions", "5", "--max-steps", "1", "--workers", "1", "-o", str(out), *flag]
+        result = runner.invoke(app, args)
+        assert result.exit_code == 1, result.output  # one footstep does not climb
+        plans[out.name] = json.loads((out / "plan.json").read_text())["totals"]
+    screened, exhaustive = plans["screened"], plans["exhaustive"]
+    assert screened["planner"] == "screened" and exhaustive["planner"] == "exhaustive"
+    assert screened["placements_screened"] == {"on_edge": 1} and exhaustive["placements_screened"] == {}
+    assert screened["moves_simulated"] == 4 and exhaustive["moves_simulated"] == 5
+    assert sum(screened["move_outcomes"].values()) == 4 and sum(exhaustive["move_outcomes"].values()) == 5
+    assert screened["placements_skipped"] == exhaustive["placements_skipped"] == 0
+    # both share a centering phase among the placements they simulate; one fewer continuation
+    assert 0 < screened["moves_simulated_s"] < exhaustive["moves_simulated_s"]

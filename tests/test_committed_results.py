@@ -34,9 +34,9 @@ SUITE_CELLS = sorted(p.parent for p in (ROOT / "results").glob("*/cells/*/plan.j
 
 def planner_settings(recorded: dict) -> PlannerSettings:
     fields = {f.name for f in dataclasses.fields(PlannerSettings)}
-    assert set(recorded) == fields, "the plan's settings are not today's PlannerSettings fields"
-    values = {k: tuple(v) if isinstance(v, list) else v for k, v in recorded.items()}
-    return PlannerSettings(**values)
+    # plans from before the screened planner lack its three settings (PlannerSettings.from_dict)
+    assert set(recorded) <= fields, "the plan's settings are not today's PlannerSettings fields"
+    return PlannerSettings.from_dict(recorded)
 
 
 def resimulate(plan_dir: Path) -> None:

@@ -11,7 +11,7 @@ from quadclimb.config import load_terrain, resolve_obstacle
 from quadclimb.highlevel.commands import ACTION_GRIDS, planner_settings
 from quadclimb.highlevel.features import FEATURE_NAMES
 from quadclimb.highlevel.labels import load_hand_labels, progress_heuristic, suboptimal_actions
-from quadclimb.highlevel.mdp import FootstepMDP, PlannerSettings
+from quadclimb.highlevel.mdp import FootAction, FootstepMDP, PlannerSettings
 from quadclimb.highlevel.planner import plan_footsteps
 from quadclimb.lowlevel.params import DEFAULT_INITIAL
 from quadclimb.parallel import ProcessExecutor, SerialExecutor
@@ -113,3 +113,58 @@ def test_progress_heuristic_prefers_progress():
     phi[:, FEATURE_NAMES.index("cg_to_goal")] = [0.2, 0.1]
     values = progress_heuristic(phi)
     assert values[1] > values[0]
+
+
+def _same_transition(a, b) -> bool:
+    oa, ob = a.info["record"].outcome, b.info["record"].outcome
+    return (
+        oa.status == ob.status
+        and a.reward == b.reward
+        and np.array_equal(oa.targets, ob.targets)
+        and np.array_equal(oa.base_positions, ob.base_positions)
+        and np.array_equal(oa.joint_positions, ob.joint_positions)
+        and np.array_equal(oa.support_margin_trace, ob.support_margin_trace)
+        and np.array_equal(a.state.omega, b.state.omega)
+        and oa.final_foot_error == ob.final_foot_error
+        and oa.min_face_distance == ob.min_face_distance
+    )
+
+
+@pytest.mark.parametrize("settings", [PlannerSettings.exhaustive(), PlannerSettings()], ids=["plain", "early_ends"])
+def test_step_many_shares_the_centering_and_changes_nothing(settings):
+    mdp = FootstepMDP(load_terrain(resolve_obstacle("step4cm")), PARAMS, settings)
+    try:
+        root = mdp.root()
+        actions = mdp.actions(root)[::2]  # 8 placements, on the ground and onto the step
+        single = [mdp.step(root, a) for a in actions]
+        shared = mdp.step_many(root, actions)
+        assert all(_same_transition(a, b) for a, b in zip(single, shared))
+        records = [t.info["record"] for t in shared]
+        # the centering phase was simulated once: the seconds actually simulated are fewer
+        assert sum(r.simulated_s for r in records) < sum(r.duration for r in records) - 0.1 * (len(actions) - 1)
+    finally:
+        mdp.close()
+
+
+def test_step_many_runs_apart_a_goal_the_shared_steps_would_have_reached(step_mdp):
+    root = step_mdp.root()
+    far = step_mdp.actions(root)[9]
+    foot = root.feet[root.next_foot]
+    here = FootAction(99, root.next_foot, (0.0, 0.0), (float(foot[0]), float(foot[1]), float(foot[2])))
+    single = [step_mdp.step(root, a) for a in (far, here)]
+    shared = step_mdp.step_many(root, [far, here])
+    assert single[1].info["record"].status == "reached" and single[1].info["record"].duration < 0.1
+    assert all(_same_transition(a, b) for a, b in zip(single, shared))
+
+
+def test_planner_settings_round_trip_through_a_plan_file():
+    import dataclasses
+    import json
+
+    for settings in (PlannerSettings(), PlannerSettings.exhaustive(), PlannerSettings(siblings_per_job=1)):
+        recorded = json.loads(json.dumps(dataclasses.asdict(settings)))
+        assert PlannerSettings.from_dict(recorded) == settings
+    old = {k: v for k, v in dataclasses.asdict(PlannerSettings()).items() if k not in ("lookahead", "early_ends", "siblings_per_job")}
+    assert PlannerSettings.from_dict(old) == PlannerSettings.exhaustive(siblings_per_job=1)  # the planner before them
+    with pytest.raises(TypeError, match="unknown"):
+        PlannerSettings.from_dict({**old, "beam_temperature": 1.0})

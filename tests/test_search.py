@@ -13,7 +13,16 @@ from collections.abc import Hashable
 import numpy as np
 import pytest
 
-from quadclimb.highlevel.search import DepthLog, Node, SearchResult, Transition, beam_search, greedy_search
+from quadclimb.highlevel.search import (
+    DepthLog,
+    LazyExpansion,
+    Node,
+    Proposal,
+    SearchResult,
+    Transition,
+    beam_search,
+    greedy_search,
+)
 
 DEAD = -1.0e3  # V̂ of a state from which no success is reachable (stands for -inf, which V̂ may not return)
 FAIL_REWARD = 10.0  # failed moves pay MORE than any real move: the search must still never pick them
@@ -493,3 +502,121 @@ def test_log_entries_are_plain_records():
                                   best_score=1.0, best_success_g=1.0)
     assert res.log[1].best_success_g == pytest.approx(4.5) and res.log[1].beam_size == 0
     assert res.stop_reason == "exhausted" and res.depth_reached == 2
+
+
+# ---------------------------------------------------------------------------------------------
+# Lazy expansion: simulate in predicted order, stop when nothing unsimulated can matter
+
+
+class LazyTable:
+    """A TableMDP seen through `LazyExpansion`: `estimate(state, transition)` predicts Q̂ from the
+    true transition (so tests control how good the prediction is); `screen` names actions whose
+    transition is known without simulating. Records every simulated pair."""
+
+    def __init__(self, mdp: TableMDP, estimate, screen=frozenset(), margin=1.0, batch=1):
+        self.mdp, self.estimate, self.screen = mdp, estimate, screen
+        self.simulated: list[tuple] = []
+        self.lazy = LazyExpansion(self.propose, self.simulate, margin=margin, batch=batch)
+
+    def propose(self, states):
+        out = []
+        for s in states:
+            props = []
+            for tr in self.mdp.table.get(s, []):
+                if (s, tr.action) in self.screen:
+                    props.append(Proposal(tr.action, known=Transition(tr.action, -5.0, tr.state, terminal=True)))
+                else:
+                    props.append(Proposal(tr.action, self.estimate(s, tr)))
+            out.append(props)
+        return out
+
+    def simulate(self, pairs):
+        self.simulated.extend(pairs)
+        by_action = {}
+        for s, a in pairs:
+            by_action[(s, a)] = next(tr for tr in self.mdp.table[s] if tr.action == a)
+        return [by_action[p] for p in pairs]
+
+
+def true_q(values):
+    def estimate(state, tr):
+        return tr.reward + (0.0 if tr.terminal else GAMMA * values.get(tr.state, 0.0))
+    return estimate
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_lazy_with_infinite_margin_is_the_exhaustive_search(seed):
+    table, _ = tree_with_optimum(seed)
+    values = optimal_values(table, GAMMA, DEPTH)
+    exhaustive = beam_search((), TableMDP(table, values).expand, TableMDP(table, values).value, width=2, max_depth=DEPTH, gamma=GAMMA)
+    wrong = LazyTable(TableMDP(table, values), lambda s, tr: -float(len(s)), margin=math.inf, batch=2)
+    lazy = beam_search((), wrong.lazy, TableMDP(table, values).value, width=2, max_depth=DEPTH, gamma=GAMMA)
+    assert_same_result(lazy, exhaustive)
+    assert lazy.n_skipped == 0 and len(wrong.simulated) == exhaustive.n_generated
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_lazy_with_exact_predictions_keeps_the_plan_and_simulates_less(seed):
+    table, _ = tree_with_optimum(seed)
+    values = optimal_values(table, GAMMA, DEPTH)
+    exhaustive = beam_search((), TableMDP(table, values).expand, TableMDP(table, values).value, width=2, max_depth=DEPTH, gamma=GAMMA)
+    exact = LazyTable(TableMDP(table, values), true_q(values), margin=0.0, batch=1)
+    lazy = beam_search((), exact.lazy, TableMDP(table, values).value, width=2, max_depth=DEPTH, gamma=GAMMA)
+    assert lazy.best.path == exhaustive.best.path and lazy.best.g == exhaustive.best.g
+    assert len(exact.simulated) + lazy.n_skipped == exhaustive.n_generated
+    assert len(exact.simulated) < exhaustive.n_generated  # width 2 of 3 actions: something is spared
+    assert lazy.n_skipped == sum(d.n_skipped for d in lazy.log) > 0
+
+
+def test_lazy_simulates_in_predicted_order_and_stops_at_the_margin():
+    # Four open children scoring a = b = c = 1 and d = 3; the prediction ranks them c > b > a > d.
+    kids = {name: Transition(name, 1.0 if name != "d" else 3.0, name) for name in "abcd"}
+    table = {"root": [kids[n] for n in "abcd"]}
+    predicted = {"a": 0.5, "b": 0.9, "c": 1.0, "d": 0.1}
+
+    def run(margin):
+        lt = LazyTable(TableMDP(table, {}), lambda s, tr: predicted[tr.action], margin=margin, batch=1)
+        res = beam_search("root", lt.lazy, TableMDP(table, {}).value, width=2, max_depth=1, gamma=GAMMA)
+        return [a for _, a in lt.simulated], res
+
+    # The first round simulates `width` = 2 (c, b: both score 1). Margin 0.5: a could reach at
+    # most 0.5 + 0.5 = 1, not above the second-best simulated, so the depth stops.
+    simulated, res = run(0.5)
+    assert simulated == ["c", "b"] and res.n_skipped == 2
+    assert res.best.path == ("b",)  # equal scores: generation order among the simulated children
+    # Margin 3: a (0.5 + 3) and then d (0.1 + 3) might beat 1, so both are simulated, and the
+    # mispredicted best child is found.
+    simulated, res = run(3.0)
+    assert simulated == ["c", "b", "a", "d"] and res.n_skipped == 0
+    assert res.best.path == ("d",)
+
+
+def test_known_transitions_are_failures_never_simulated():
+    kids = [Transition(a, 1.0, a) for a in "abc"]
+    table = {"root": kids}
+    lt = LazyTable(TableMDP(table, {}), lambda s, tr: 1.0, screen={("root", "b")}, margin=0.0, batch=3)
+    res = beam_search("root", lt.lazy, TableMDP(table, {}).value, width=3, max_depth=1, gamma=GAMMA)
+    assert [a for _, a in lt.simulated] == ["a", "c"]
+    assert [f.path for f in res.failures] == [("b",)]
+    assert res.n_known == 1 and res.log[0].n_known == 1 and res.n_failed == 1
+
+
+def test_lazy_stops_when_no_prediction_can_beat_the_incumbent():
+    # Depth 1: a success worth 5 and two open children predicted (and truly) far below it.
+    table = {"root": [Transition("goal", 5.0, "g", terminal=True, success=True),
+                      Transition("x", 0.0, "x"), Transition("y", 0.0, "y")]}
+    predicted = {"goal": 5.0, "x": 0.0, "y": -1.0}
+    lt = LazyTable(TableMDP(table, {}), lambda s, tr: predicted[tr.action], margin=1.0, batch=1)
+    res = beam_search("root", lt.lazy, TableMDP(table, {}).value, width=1, max_depth=1, gamma=GAMMA)
+    assert [a for _, a in lt.simulated] == ["goal"]  # x at 0 + 1 cannot beat 5
+    assert res.success and res.n_skipped == 2
+    unpruned = LazyTable(TableMDP(table, {}), lambda s, tr: predicted[tr.action], margin=1.0, batch=1)
+    beam_search("root", unpruned.lazy, TableMDP(table, {}).value, width=1, max_depth=1, gamma=GAMMA, prune=False)
+    assert [a for _, a in unpruned.simulated] == ["goal", "x"]  # without pruning, the beam needs one open child
+
+
+def test_lazy_expansion_rejects_bad_settings():
+    with pytest.raises(ValueError, match="margin"):
+        LazyExpansion(lambda s: [], lambda p: [], margin=-1.0)
+    with pytest.raises(ValueError, match="batch"):
+        LazyExpansion(lambda s: [], lambda p: [], batch=0)

@@ -59,8 +59,14 @@ class SuiteRun:
         executor,
         say: Callable[[str], None] = lambda s: None,
         on_cell: Callable[[int, int], None] | None = None,
+        exhaustive: bool = False,
     ):
+        """`exhaustive`: plan with `PlannerSettings.exhaustive()` (every placement simulated to
+        its end, `bench-suite --no-screen`) instead of the default screened planner; a cell made
+        with the other planner is stale."""
         self.suite = suite
+        self.exhaustive = exhaustive
+        self.planner_kind = "exhaustive" if exhaustive else "screened"
         self.out = Path(out)
         self.executor = executor
         self.say = say
@@ -107,6 +113,9 @@ class SuiteRun:
         # A cell made from another terrain file or method definition is stale.
         if cell.get("terrain_sha256") != sha256_file(self.terrain_path(spec)) or cell.get("method_spec") != _method_dict(self.suite.method(method)):
             return None
+        # Cells from before the screened planner were all made by the exhaustive one.
+        if cell.get("planner_settings", "exhaustive") != self.planner_kind:
+            return None
         return cell
 
     def run_cell(self, obstacle: str, method_name: str, done: dict[tuple[str, str], dict]) -> dict[str, Any]:
@@ -116,7 +125,7 @@ class SuiteRun:
         terrain = load_terrain(terrain_path)
         value_path = self.value_path(method)
         directory = cell_dir(self.out, obstacle, method_name)
-        settings = PlannerSettings()
+        settings = PlannerSettings.exhaustive() if self.exhaustive else PlannerSettings()
         extra: dict[str, Any] = {}
         start = time.perf_counter()
         if method.planner == "rrt":
@@ -155,6 +164,7 @@ class SuiteRun:
             **self.plan_metrics(plan_json, result),
             "terrain_sha256": sha256_file(terrain_path),
             "method_spec": _method_dict(method),
+            "planner_settings": self.planner_kind,
             "plan": str(plan_json.relative_to(self.out)),
         }
         if self.suite.gifs and cell["success"]:

@@ -49,11 +49,16 @@ ACTION_GRIDS: dict[int, tuple[tuple[float, ...], tuple[float, ...]]] = {
 }
 
 
-def planner_settings(actions: int = 15, max_steps: int | None = None, gamma: float | None = None) -> PlannerSettings:
+def planner_settings(
+    actions: int = 15, max_steps: int | None = None, gamma: float | None = None, exhaustive: bool = False
+) -> PlannerSettings:
+    """The planner's settings from the command line's options; `exhaustive` (`--no-screen`):
+    no screens, no lazy expansion, no early ends: every placement simulated to its end."""
     if actions not in ACTION_GRIDS:
         raise ConfigError("<command line>", "--actions", f"one of {sorted(ACTION_GRIDS)} placements")
     dx, dy = ACTION_GRIDS[actions]
-    settings = replace(PlannerSettings(), stride_dx=dx, stride_dy=dy)
+    base = PlannerSettings.exhaustive() if exhaustive else PlannerSettings()
+    settings = replace(base, stride_dx=dx, stride_dy=dy)
     if max_steps is not None:
         settings = replace(settings, max_steps=max_steps)
     if gamma is not None:
@@ -192,6 +197,7 @@ def run_plan(
     on_depth: Callable[[int, tuple[Node, ...], Node], None] | None = None,
     on_moves: Callable[[int], None] | None = None,
     executor: Executor | None = None,
+    exhaustive: bool = False,
 ) -> tuple[PlanResult, Path]:
     """Plan, write the plan directory (`out`, default `default_plan_dir`) and, with `gif`, render
     the plan's open-loop replay to that file. `on_depth` and `on_moves` as in `plan_footsteps`;
@@ -204,7 +210,7 @@ def run_plan(
     terrain = load_terrain(path)
     params = load_params(params_path)
     fit = load_value(value_path, FEATURE_NAMES)
-    settings = planner_settings(actions, max_steps)
+    settings = planner_settings(actions, max_steps, exhaustive=exhaustive)
     out_dir = out or default_plan_dir(path)
 
     def save(result: PlanResult) -> Path:

@@ -19,7 +19,9 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -27,9 +29,10 @@ import numpy as np
 
 from quadclimb.config import TerrainConfig
 from quadclimb.highlevel.features import feature_vector
+from quadclimb.highlevel.lookahead import Lookahead, LookaheadSettings
 from quadclimb.highlevel.search import Transition
 from quadclimb.kinematics import get_kinematics
-from quadclimb.lowlevel.move import MoveLimits, MoveOutcome, move_foot
+from quadclimb.lowlevel.move import EarlyEnds, FootMove, MoveLimits, MoveOutcome, move_foot
 from quadclimb.lowlevel.params import ControllerParams
 from quadclimb.robot import CRAWL_ORDER, LEG_NAMES, body_to_world_xy, nominal_stance
 from quadclimb.sim import CompactState, World
@@ -48,6 +51,40 @@ class PlannerSettings:
     failure_penalty: float = 100.0  # "very large negative reward" for a failed low-level move
     upright_limit_deg: float = UPRIGHT_LIMIT_DEG
     max_steps: int = 32  # footsteps before a plan gives up
+    # Simulating less (issue 10): kinematic screens and lazy expansion (`lookahead`), moves ended
+    # early when they cannot succeed (`early_ends`). None for both is the exhaustive planner of
+    # the paper (`quadclimb plan --no-screen`), which simulates every placement to its end.
+    lookahead: LookaheadSettings | None = LookaheadSettings()
+    early_ends: EarlyEnds | None = EarlyEnds()
+    # Placements of one state per worker job; they share one simulated centering phase
+    # (`FootstepMDP.step_many`), bit for bit. 1 simulates every move apart. Smaller jobs balance
+    # the workers better at the end of a depth; larger ones share more.
+    siblings_per_job: int = 5
+
+    @classmethod
+    def from_dict(cls, recorded: dict[str, Any]) -> PlannerSettings:
+        """The settings a plan file records (`dataclasses.asdict` of them). A plan from before
+        the screened planner names none of `lookahead`, `early_ends`, `siblings_per_job`: it was
+        made by the exhaustive planner, each move on its own. Raises KeyError/TypeError on a
+        field today's settings do not have."""
+        known = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(recorded) - known)
+        if unknown:
+            raise TypeError(f"unknown planner settings {unknown}")
+        values = {k: tuple(v) if isinstance(v, list) else v for k, v in recorded.items()}
+        if not {"lookahead", "early_ends", "siblings_per_job"} & set(values):
+            values.update(lookahead=None, early_ends=None, siblings_per_job=1)
+        if isinstance(values.get("lookahead"), dict):
+            values["lookahead"] = LookaheadSettings(**values["lookahead"])
+        if isinstance(values.get("early_ends"), dict):
+            values["early_ends"] = EarlyEnds(**values["early_ends"])
+        return cls(**values)
+
+    @classmethod
+    def exhaustive(cls, **overrides: Any) -> PlannerSettings:
+        """Every placement simulated, every move run to its end (the paper's planner). Sharing
+        the centering phase (`siblings_per_job`) stays: it changes no result."""
+        return cls(lookahead=None, early_ends=None, **overrides)
 
     @property
     def n_actions(self) -> int:
@@ -86,7 +123,14 @@ class StepRecord:
     status: str
     duration: float
     reward_parts: dict[str, float]
-    outcome: MoveOutcome = field(repr=False)
+    outcome: MoveOutcome | None = field(repr=False)  # None: screened, never simulated
+    # s of this move the simulator actually ran for it: its duration, less a centering phase
+    # simulated once for it and its siblings (`step_many`) and counted with the first of them
+    simulated_s: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.simulated_s is None:
+            self.simulated_s = self.duration
 
 
 class FootstepMDP:
@@ -97,14 +141,15 @@ class FootstepMDP:
         terrain: TerrainConfig,
         params: ControllerParams,
         settings: PlannerSettings = PlannerSettings(),
-        limits: MoveLimits = MoveLimits(),
+        limits: MoveLimits | None = None,
     ):
         self.cfg = terrain
         self.params = params
         self.settings = settings
-        self.limits = limits
+        self.limits = limits if limits is not None else MoveLimits(early_ends=settings.early_ends)
         self.world = World(terrain)
         self.kin = get_kinematics(self.world.robot)
+        self.lookahead = None if settings.lookahead is None else Lookahead(self.kin, self.world.terrain, settings.lookahead, params.rho8)
         self.stance = nominal_stance(self.world.robot)
         self.heading = math.radians(terrain.start_yaw_deg)  # rad, the direction of travel
         self._rng = np.random.default_rng(0)  # noise-free moves never draw from it
@@ -165,11 +210,58 @@ class FootstepMDP:
 
     def step(self, state: PlanState, action: FootAction) -> Transition:
         """F(s, a) and R(s, a): run the move from s in this MDP's simulator."""
-        if action.foot != state.next_foot:
-            raise ValueError(f"action moves {LEG_NAMES[action.foot]}, but {LEG_NAMES[state.next_foot]} is next")
+        self._check_foot(state, action)
         self.world.set_compact_state(state.compact)
         outcome = move_foot(self.world, action.foot, np.array(action.target), self.params, self._rng, limits=self.limits,
                             servo_noise_std=self._servo_noise_std)
+        return self._transition(state, action, outcome)
+
+    def step_many(self, state: PlanState, actions: Sequence[FootAction]) -> list[Transition]:
+        """`step(state, a)` for each of `actions`, bit for bit, simulating their common start once.
+
+        A move begins with the centering phase, in which the goal plays no part
+        (`FootMove.centering_next`): 22-29 % of the simulated time of a width-10 search
+        (measured on step2_6cm and step4cm). It is run once, the world saved, and each goal's move
+        continues from there (`FootMove.fork`); a goal the shared steps would already have ended
+        is run from the start. With servo noise every move is run apart."""
+        if len(actions) < 2 or self._servo_noise_std > 0.0:
+            return [self.step(state, a) for a in actions]
+        for a in actions:
+            self._check_foot(state, a)
+        world = self.world
+        world.set_compact_state(state.compact)
+        shared = FootMove(world, state.next_foot, np.array(actions[0].target), self.params, self._rng, limits=self.limits)
+        while shared.status is None and shared.centering_next():
+            shared._advance(shared.policy_delta())  # within the servo speed, as in `move_foot`
+        snap = world.snapshot()
+        try:
+            out = []
+            shared_s = shared.steps * shared.control_dt
+            for a in actions:
+                move = shared.fork(np.array(a.target))
+                if move is None:
+                    out.append(self.step(state, a))
+                    continue
+                world.restore(snap)
+                while move.status is None:
+                    move._advance(move.policy_delta())
+                transition = self._transition(state, a, move.outcome())
+                record = transition.info["record"]
+                record.simulated_s = record.duration - shared_s  # the shared part: counted once, below
+                out.append(transition)
+            first = next((t for t in out if t.info["record"].simulated_s < t.info["record"].duration), None)
+            if first is not None:
+                first.info["record"].simulated_s += shared_s
+        finally:
+            world.remove_snapshot(snap)
+        return out
+
+    def _check_foot(self, state: PlanState, action: FootAction) -> None:
+        if action.foot != state.next_foot:
+            raise ValueError(f"action moves {LEG_NAMES[action.foot]}, but {LEG_NAMES[state.next_foot]} is next")
+
+    def _transition(self, state: PlanState, action: FootAction, outcome: MoveOutcome) -> Transition:
+        """The transition of a move that has just ended in this MDP's world."""
         after = self._state_here(state.steps + 1, state.sim_time + outcome.duration)
         failed = not outcome.reached
         parts = {
@@ -187,6 +279,14 @@ class FootstepMDP:
             success=success,
             info={"record": record},
         )
+
+    def screened(self, state: PlanState, action: FootAction, kind: str) -> Transition:
+        """The failed child of a placement a kinematic screen ruled out (`lookahead`): the failure
+        penalty, no time, no progress, never simulated."""
+        parts = {"progress": 0.0, "time": 0.0, "failure": -self.settings.failure_penalty}
+        record = StepRecord(kind, 0.0, parts, None)
+        return Transition(action=action, reward=float(sum(parts.values())), state=state, terminal=True, success=False,
+                          info={"record": record})
 
     def expand(self, state: PlanState, actions: list[FootAction] | None = None) -> list[Transition]:
         return [self.step(state, a) for a in (actions if actions is not None else self.actions(state))]

@@ -442,6 +442,14 @@ def write_plan(
             "moves_simulated": result.moves_simulated,
             "beam_width": result.width,
             "stop_reason": result.search.stop_reason,
+            # What the planner simulated and what it spared (issue 10): seconds of simulated
+            # motion over all moves, their statuses (early ends among the failures), placements
+            # screened out by kind and left unsimulated by the lazy expansion.
+            "planner": "exhaustive" if result.settings.lookahead is None else "screened",
+            "moves_simulated_s": round(result.simulated_s, 3),
+            "move_outcomes": dict(sorted(result.move_outcomes.items())),
+            "placements_screened": dict(sorted(result.screened.items())),
+            "placements_skipped": result.skipped,
         },
         "final_state": {
             "base_pos": final.omega[:3],
@@ -458,6 +466,14 @@ def write_plan(
     return write_artifact(out_dir / "plan.json", PLAN_KIND, payload, prov)
 
 
+def _spared(totals: dict[str, Any]) -> str:
+    """The screened planner's savings for the summary (older plans do not record them)."""
+    if totals.get("planner") != "screened":
+        return ""
+    screened = sum(totals["placements_screened"].values())
+    return f" ({screened} placements screened out, {totals['placements_skipped']} left unsimulated)"
+
+
 def summary_markdown(payload: dict[str, Any]) -> str:
     t = payload["totals"]
     lines = [
@@ -466,7 +482,8 @@ def summary_markdown(payload: dict[str, Any]) -> str:
         f"- goal reached: **{'yes' if payload['success'] else 'no'}** ({t['stop_reason']})",
         f"- footsteps: {t['footsteps']}, simulated climb time {t['sim_time_s']:.1f} s",
         f"- discounted return {t['discounted_return']:.2f}; beam width {t['beam_width']}; "
-        f"{t['moves_simulated']} moves simulated in {t['planning_wall_s']:.1f} s of planning",
+        f"{t['moves_simulated']} moves simulated in {t['planning_wall_s']:.1f} s of planning"
+        + _spared(t),
         "",
         "| # | foot | offset dx, dy (m) | target x, y, z (m) | status | time (s) | reward | progress | time cost |",
         "|---|---|---|---|---|---|---|---|---|",

@@ -1,7 +1,13 @@
 """`quadclimb plan`: beam search over footsteps with the simulator expanding nodes (section IV-C).
 
 Each depth of the search expands the whole beam at once: every (node, placement) pair is one
-single-foot move from the node's saved state, run by the executor's workers. A worker keeps one
+single-foot move from the node's saved state, run by the executor's workers, a node's placements
+in jobs that simulate their common centering phase once (`FootstepMDP.step_many`, bit for bit).
+With the settings' `lookahead` (the default) placements a kinematic screen rules out are failed
+children never simulated (`lookahead.Lookahead`), and with `early_ends` moves that cannot succeed
+stop early; opt-in, `LookaheadSettings.lazy_margin` simulates placements in the order of their
+kinematically predicted Q̂ until no unsimulated one could enter the beam (`search.LazyExpansion`).
+`PlannerSettings.exhaustive()` simulates every placement to its end (the paper's planner). A worker keeps one
 `FootstepMDP` (one simulator) per terrain and parameter set in its `MDPCache` (the executor's
 per-worker context, closed with it); states travel as `CompactState`s, which give the same move
 in any world (`quadclimb.sim`), so the plan does not depend on the number of workers.
@@ -10,16 +16,20 @@ in any world (`quadclimb.sim`), so the plan does not depend on the number of wor
 from __future__ import annotations
 
 import time
+from collections import Counter
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from quadclimb.config import TerrainConfig, load_terrain
+from quadclimb.highlevel.features import feature_matrix
 from quadclimb.highlevel.mdp import FootAction, FootstepMDP, PlannerSettings, PlanState
 from quadclimb.highlevel.search import (
+    LazyExpansion,
     Node,
+    Proposal,
     SearchInterrupted,
     SearchResult,
     Transition,
@@ -28,27 +38,36 @@ from quadclimb.highlevel.search import (
 )
 from quadclimb.lowlevel.params import ControllerParams
 from quadclimb.parallel import Executor, SerialExecutor
+from quadclimb.robot import CRAWL_ORDER
+from quadclimb.success import climbed
 
 
 @dataclass(frozen=True)
 class ExpandJob:
-    """One move to simulate: small enough to send to a worker."""
+    """Moves to simulate from one state, small enough to send to a worker: the worker runs them
+    with `FootstepMDP.step_many`, which simulates their common centering phase once."""
 
     obstacle: Path
     params: tuple[float, ...]
     pitch_weight: float
     settings: PlannerSettings
     state: PlanState
-    action: FootAction
-
+    actions: tuple[FootAction, ...]
 
     @classmethod
-    def of(cls, mdp: FootstepMDP, state: PlanState, action: FootAction) -> ExpandJob:
-        """The job that runs `action` from `state` in a copy of `mdp`."""
+    def of(cls, mdp: FootstepMDP, state: PlanState, *actions: FootAction) -> ExpandJob:
+        """The job that runs `actions` from `state` in a copy of `mdp`."""
         if mdp.cfg.path is None:
             raise ValueError("the terrain must come from a file (workers load it by path)")
         params = tuple(float(v) for v in mdp.params.to_vector())
-        return cls(mdp.cfg.path, params, float(mdp.params.pitch_weight), mdp.settings, state, action)
+        return cls(mdp.cfg.path, params, float(mdp.params.pitch_weight), mdp.settings, state, actions)
+
+    @property
+    def action(self) -> FootAction:
+        """The job's only action (jobs of one move, as labelling and RRT send)."""
+        if len(self.actions) != 1:
+            raise ValueError(f"the job has {len(self.actions)} actions, not one")
+        return self.actions[0]
 
 
 class MDPCache:
@@ -70,38 +89,115 @@ class MDPCache:
         self._mdps.clear()
 
 
-def run_expand_job(cache: MDPCache, job: ExpandJob) -> Transition:
+def run_expand_job(cache: MDPCache, job: ExpandJob) -> list[Transition]:
     """Module-level so worker processes can unpickle it."""
-    return cache.get(job).step(job.state, job.action)
+    return cache.get(job).step_many(job.state, job.actions)
 
 
 def run_expand_jobs(
     executor: Executor, jobs: Sequence[ExpandJob], progress: Callable[[int], None] | None = None
 ) -> list[Transition]:
-    """Every job's transition, in order, each worker with its own `MDPCache`."""
-    return executor.map(run_expand_job, jobs, context=MDPCache, progress=progress)
+    """Every job's transitions, in job and action order, each worker with its own `MDPCache`.
+    `progress(moves done)`. Jobs go out one at a time: each is seconds of simulation."""
+    sizes = [len(job.actions) for job in jobs]
+
+    def count(jobs_done: int) -> None:
+        if progress is not None:
+            progress(sum(sizes[:jobs_done]))
+
+    per_job = executor.map(run_expand_job, jobs, context=MDPCache, progress=count, chunksize=1)
+    return [t for transitions in per_job for t in transitions]
 
 
 class BeamExpander:
-    """`expand` for `beam_search`: all children of a beam in one parallel batch."""
+    """`expand` for `beam_search`: all children of a beam in one parallel batch; with the MDP's
+    lookahead, `lazy(value)` is the `LazyExpansion` that simulates only what can matter. Counts
+    what it did for the plan's statistics."""
 
     def __init__(self, mdp: FootstepMDP, executor: Executor, on_moves: Callable[[int], None] | None = None):
         self.mdp = mdp
         self.executor = executor
         self.moves = 0
+        self.simulated_s = 0.0  # s the simulator ran, over all moves (a shared centering once)
+        self.outcomes: Counter[str] = Counter()  # status of every simulated move
+        self.screened: Counter[str] = Counter()  # screen kind of every placement never simulated
         self.on_moves = on_moves  # called with the moves simulated so far, as they finish
 
     def __call__(self, states: list[PlanState]) -> list[list[Transition]]:
-        per_state = [self.mdp.actions(s) for s in states]
-        jobs = [ExpandJob.of(self.mdp, s, a) for s, actions in zip(states, per_state) for a in actions]
+        """Every placement of every state: screened ones (with the MDP's lookahead) as failed
+        children, the others simulated."""
+        per_state = [self._screened(s, self.mdp.actions(s)) for s in states]
+        todo = [(s, a) for s, pairs in zip(states, per_state) for a, known in pairs if known is None]
+        simulated = iter(self.simulate(todo))
+        return [[known if known is not None else next(simulated) for _, known in pairs] for pairs in per_state]
+
+    def _screened(self, state: PlanState, actions: list[FootAction]) -> list[tuple[FootAction, Transition | None]]:
+        """Each action with its screened-out transition, or None to simulate it."""
+        look = self.mdp.lookahead
+        if look is None:
+            return [(a, None) for a in actions]
+        kinds = look.screen(state.omega, state.feet, state.next_foot, np.array([a.target for a in actions]))
+        out = []
+        for a, kind in zip(actions, kinds):
+            if kind is not None:
+                self.screened[kind] += 1
+            out.append((a, None if kind is None else self.mdp.screened(state, a, kind)))
+        return out
+
+    def simulate(self, pairs: list[tuple[PlanState, FootAction]]) -> list[Transition]:
+        """The transition of each (state, placement), simulated by the executor's workers: the
+        placements of one state in jobs of up to `siblings_per_job`, which share their centering
+        phase (`FootstepMDP.step_many`); results in the order of `pairs`."""
+        per_state: dict[int, list[int]] = {}
+        for i, (state, _) in enumerate(pairs):
+            per_state.setdefault(id(state), []).append(i)
+        size = self.mdp.settings.siblings_per_job
+        groups = [indices[k : k + size] for indices in per_state.values() for k in range(0, len(indices), size)]
+        jobs = [ExpandJob.of(self.mdp, pairs[g[0]][0], *(pairs[i][1] for i in g)) for g in groups]
         done_before = self.moves
         progress = None if self.on_moves is None else (lambda done: self.on_moves(done_before + done))
-        results = run_expand_jobs(self.executor, jobs, progress)
-        self.moves += len(jobs)
-        out, k = [], 0
-        for actions in per_state:
-            out.append(results[k : k + len(actions)])
-            k += len(actions)
+        flat = run_expand_jobs(self.executor, jobs, progress)
+        results: list[Transition] = [None] * len(pairs)  # type: ignore[list-item]
+        for i, t in zip((i for g in groups for i in g), flat):
+            results[i] = t
+        self.moves += len(pairs)
+        for t in results:
+            record = t.info["record"]
+            self.simulated_s += record.simulated_s
+            self.outcomes[record.status] += 1
+        return results
+
+    def lazy(self, value: Callable[[np.ndarray], np.ndarray]) -> LazyExpansion:
+        """The lazy expansion with V̂ `value` (on feature rows), in the MDP's lookahead settings."""
+        look = self.mdp.settings.lookahead
+        if look is None or self.mdp.lookahead is None or look.lazy_margin is None:
+            raise ValueError("the planner settings ask for no lazy expansion")
+        return LazyExpansion(lambda states: self.propose(states, value), self.simulate, look.lazy_margin, look.lazy_batch)
+
+    def propose(self, states: list[PlanState], value: Callable[[np.ndarray], np.ndarray]) -> list[list[Proposal]]:
+        """Per state, its placements: screened ones as known failures, the others with Q̂ =
+        R̂ + γ V̂(ŝ) of their kinematically predicted successor (R̂ alone if ŝ is at the goal)."""
+        mdp, look, s = self.mdp, self.mdp.lookahead, self.mdp.settings
+        out: list[list[Proposal]] = []
+        for state in states:
+            screened = self._screened(state, mdp.actions(state))
+            foot = state.next_foot
+            predicted = [look.predict(state.omega, state.feet, foot, np.array(a.target)) for a, known in screened if known is None]
+            if predicted:
+                phi = feature_matrix(mdp.kin, mdp.world.terrain, mdp.cfg.goal_x, np.array([p[0] for p in predicted]),
+                                     [CRAWL_ORDER[(state.steps + 1) % 4]] * len(predicted), np.array([p[1] for p in predicted]))
+                v = np.asarray(value(phi), dtype=float)
+            proposals, j = [], 0
+            for action, known in screened:
+                if known is not None:
+                    proposals.append(Proposal(action, known=known))
+                    continue
+                omega, feet, cg, duration = predicted[j]
+                reward = s.progress_weight * float(cg[0] - state.cg[0]) - s.time_weight * duration
+                at_goal = climbed(feet, cg, omega[3:6], np.ones(4, dtype=bool), {}, mdp.cfg.goal_x, s.upright_limit_deg)
+                proposals.append(Proposal(action, reward if at_goal else reward + s.gamma * float(v[j])))
+                j += 1
+            out.append(proposals)
         return out
 
 
@@ -113,6 +209,14 @@ class PlanResult:
     moves_simulated: int
     settings: PlannerSettings
     width: int
+    simulated_s: float = 0.0  # s the simulator ran over every move (a shared centering once)
+    move_outcomes: dict[str, int] = field(default_factory=dict)  # simulated moves by status
+    screened: dict[str, int] = field(default_factory=dict)  # placements screened out, by kind
+
+    @property
+    def skipped(self) -> int:
+        """Placements the lazy expansion never simulated (0 for the exhaustive planner)."""
+        return self.search.n_skipped
 
     @property
     def success(self) -> bool:
@@ -161,16 +265,23 @@ def plan_footsteps(
                 return np.zeros(0)
             return np.asarray(value(np.stack([mdp.features(s) for s in states])), dtype=float)
 
+        lazy = settings.lookahead is not None and settings.lookahead.lazy_margin is not None
+        expand = expander.lazy(value) if lazy else expander
+        beam = 1 if greedy else width
+
+        def plan_result(search: SearchResult, wall: float) -> PlanResult:
+            return PlanResult(search, root, wall, expander.moves, settings, beam, expander.simulated_s,
+                              dict(expander.outcomes), dict(expander.screened))
+
         start = time.perf_counter()
         try:
             if greedy:
-                result = greedy_search(root, expander, score, max_depth=settings.max_steps, gamma=settings.gamma, on_depth=on_depth)
+                result = greedy_search(root, expand, score, max_depth=settings.max_steps, gamma=settings.gamma, on_depth=on_depth)
             else:
-                result = beam_search(root, expander, score, width, max_depth=settings.max_steps, gamma=settings.gamma, on_depth=on_depth)
+                result = beam_search(root, expand, score, width, max_depth=settings.max_steps, gamma=settings.gamma, on_depth=on_depth)
         except SearchInterrupted as stop:
-            wall = time.perf_counter() - start
-            raise PlanInterrupted(PlanResult(stop.result, root, wall, expander.moves, settings, 1 if greedy else width)) from None
+            raise PlanInterrupted(plan_result(stop.result, time.perf_counter() - start)) from None
         wall = time.perf_counter() - start
     finally:
         mdp.close()
-    return PlanResult(result, root, wall, expander.moves, settings, 1 if greedy else width)
+    return plan_result(result, wall)

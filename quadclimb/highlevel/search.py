@@ -37,6 +37,18 @@ underestimating V̂ (V̂ = 0 and positive rewards, say) it may stop at a shallow
 return a deeper plan would beat. ``prune=False`` disables it: the search then runs until the beam
 is empty or ``max_depth``, and returns the highest-return success generated.
 
+Lazy expansion (`LazyExpansion` in place of ``expand``). Simulating a child is what costs; a
+caller that can estimate a child's one-step value Q̂(s, a) ≈ R(s, a) + γ V̂(s') cheaply (from
+kinematics, say) passes ``propose(states)`` (per state, a `Proposal` per action: the action and
+Q̂, or a transition already known without simulating, such as a screened-out failure) and
+``simulate(pairs)`` (the transitions of (state, action) pairs, in order). A depth then simulates
+the candidates in descending predicted score g + γ^d Q̂, ``batch`` at a time, and stops once no
+unsimulated candidate could matter, by its prediction plus ``margin`` (the allowance for a
+prediction that is too pessimistic): when ``width`` simulated open children score at least that,
+or (pruning) when it does not beat the incumbent's g. The simulated and known children then go
+through the same selection as above, in generation order, so with ``margin=inf`` the lazy search
+returns exactly what the exhaustive one does. Unsimulated candidates are counted as skipped.
+
 Result. The best plan is the incumbent if a success was found; otherwise the best partial plan:
 the open node (the root included) with the highest score among all generated, ties to the first
 generated. A failed node is never the plan; with every move failing the plan is the empty root.
@@ -56,10 +68,14 @@ S = TypeVar("S")
 __all__ = [
     "DepthLog",
     "ExpandFn",
+    "LazyExpansion",
     "Node",
     "OnDepthFn",
+    "Proposal",
+    "ProposeFn",
     "SearchInterrupted",
     "SearchResult",
+    "SimulateFn",
     "Transition",
     "ValueFn",
     "beam_search",
@@ -130,13 +146,49 @@ class Node(Generic[S]):
         return bool(self.transitions) and self.transitions[-1].failed
 
 
+@dataclass(frozen=True, eq=False)
+class Proposal:
+    """An action the lazy search may simulate: ``estimate`` is Q̂(s, a), the predicted
+    R(s, a) + γ V̂(s') (R alone for a child predicted terminal), in reward units. ``known`` is a
+    transition already known without simulating (a screened-out failure): it becomes a child as it
+    is and ``estimate`` is unused."""
+
+    action: Any
+    estimate: float = 0.0
+    known: Transition[Any] | None = None
+
+
+ProposeFn = Callable[[list[Any]], Sequence[Sequence[Proposal]]]
+SimulateFn = Callable[[list[tuple[Any, Any]]], Sequence[Transition[Any]]]
+
+
+@dataclass(frozen=True)
+class LazyExpansion:
+    """``expand`` for a search that simulates only the children that can matter (module
+    docstring): ``propose(states)`` -> per state its Proposals; ``simulate(pairs)`` -> the
+    Transition of each (state, action) pair, same order, one call per round of ``batch``
+    pairs (the first round simulates at least ``width``)."""
+
+    propose: ProposeFn
+    simulate: SimulateFn
+    margin: float = 1.0
+    batch: int = 10
+
+    def __post_init__(self) -> None:
+        if not self.margin >= 0.0:
+            raise ValueError(f"margin must be >= 0, got {self.margin!r}")
+        if int(self.batch) != self.batch or self.batch < 1:
+            raise ValueError(f"batch must be an integer >= 1, got {self.batch!r}")
+
+
 @dataclass(frozen=True)
 class DepthLog:
     """What happened when the nodes of ``depth`` were generated.
 
     ``beam_size`` is the size of the beam kept at this depth (after pruning); ``best_score`` the
     score of the best plan so far (the incumbent's g once a success exists); ``best_success_g``
-    the incumbent's g, or None.
+    the incumbent's g, or None. ``n_known`` counts the children known without simulating
+    (screened), ``n_skipped`` the candidates a lazy expansion left unsimulated (0 otherwise).
     """
 
     depth: int
@@ -147,6 +199,8 @@ class DepthLog:
     n_pruned: int
     best_score: float
     best_success_g: float | None
+    n_known: int = 0
+    n_skipped: int = 0
 
 
 @dataclass(frozen=True, eq=False)
@@ -158,7 +212,8 @@ class SearchResult(Generic[S]):
     transitions returned; ``depth_reached`` the deepest depth generated; ``stop_reason`` one of
     ``"max_depth"``, ``"dominated"`` (the last beam was emptied by pruning), ``"exhausted"`` (no
     open child left), ``"interrupted"`` (see `SearchInterrupted`); ``failures`` every failed
-    node, in generation order.
+    node, in generation order. ``n_skipped``: candidates a lazy expansion never simulated;
+    ``n_known``: children known without simulating (both 0 for an exhaustive search).
     """
 
     success: bool
@@ -171,6 +226,8 @@ class SearchResult(Generic[S]):
     stop_reason: str
     log: tuple[DepthLog, ...]
     failures: tuple[Node[S], ...]
+    n_skipped: int = 0
+    n_known: int = 0
 
 
 class SearchInterrupted(KeyboardInterrupt):
@@ -217,32 +274,34 @@ def _expand(parents: Sequence[Node[Any]], expand: ExpandFn, value: ValueFn, gamm
     Children come back in generation order: (parent rank, action position). V̂ is evaluated in one
     batch over the open children only (terminal children have no future).
     """
-    depth = parents[0].depth
     out = expand([p.state for p in parents])
     if len(out) != len(parents):
         raise ValueError(f"expand() returned {len(out)} transition lists for {len(parents)} states")
-    reward_discount = gamma**depth  # reward of the step taken at depth d is weighted γ^d
-    future_discount = gamma ** (depth + 1)
-    pending: list[tuple[Node[Any], Transition[Any], float]] = []
-    for parent, transitions in zip(parents, out):
-        for tr in transitions:
-            if not isinstance(tr, Transition):
-                raise TypeError(f"expand() must return Transition objects, got {type(tr).__name__}")
-            pending.append((parent, tr, parent.g + reward_discount * float(tr.reward)))
-    open_states = [tr.state for _, tr, _ in pending if not tr.terminal]
+    pairs = [(parent, tr) for parent, transitions in zip(parents, out) for tr in transitions]
+    return _children(pairs, value, gamma)
+
+
+def _children(pairs: Sequence[tuple[Node[Any], Transition[Any]]], value: ValueFn, gamma: float) -> list[Node[Any]]:
+    """The scored child node of each (parent, transition), in order; V̂ in one batch over the open
+    ones."""
+    for _, tr in pairs:
+        if not isinstance(tr, Transition):
+            raise TypeError(f"expand() must return Transition objects, got {type(tr).__name__}")
+    open_states = [tr.state for _, tr in pairs if not tr.terminal]
     v = _values(value, open_states) if open_states else np.empty(0)
     children: list[Node[Any]] = []
     k = 0
-    for parent, tr, g in pending:
+    for parent, tr in pairs:
+        g = parent.g + gamma**parent.depth * float(tr.reward)  # the step taken at depth d is weighted γ^d
         if tr.terminal:
             score = g
         else:
-            score = g + future_discount * float(v[k])
+            score = g + gamma ** (parent.depth + 1) * float(v[k])
             k += 1
         children.append(
             Node(
                 state=tr.state,
-                depth=depth + 1,
+                depth=parent.depth + 1,
                 g=g,
                 path=parent.path + (tr.action,),
                 transitions=parent.transitions + (tr,),
@@ -252,13 +311,76 @@ def _expand(parents: Sequence[Node[Any]], expand: ExpandFn, value: ValueFn, gamm
     return children
 
 
+def _expand_lazily(
+    parents: Sequence[Node[Any]],
+    lazy: LazyExpansion,
+    value: ValueFn,
+    gamma: float,
+    width: int,
+    incumbent_g: float | None,
+    prune: bool,
+) -> tuple[list[Node[Any]], int, int]:
+    """One depth of lazy expansion (module docstring): the children simulated or known, in
+    generation order, the number known without simulating and the number skipped. With
+    ``prune``, a candidate that cannot beat ``incumbent_g`` (or a success found on the way) by its
+    prediction plus the margin is not worth simulating."""
+    proposals = lazy.propose([p.state for p in parents])
+    if len(proposals) != len(parents):
+        raise ValueError(f"propose() returned {len(proposals)} proposal lists for {len(parents)} states")
+    known: list[tuple[int, Node[Any], Transition[Any]]] = []
+    pending: list[tuple[int, Node[Any], Proposal]] = []  # (generation index, parent, proposal)
+    index = 0
+    for parent, props in zip(parents, proposals):
+        for prop in props:
+            if not isinstance(prop, Proposal):
+                raise TypeError(f"propose() must return Proposal objects, got {type(prop).__name__}")
+            if prop.known is not None:
+                known.append((index, parent, prop.known))
+            else:
+                if not math.isfinite(float(prop.estimate)):
+                    raise ValueError(f"Proposal(action={prop.action!r}): estimate must be finite, got {prop.estimate!r}")
+                pending.append((index, parent, prop))
+            index += 1
+    predicted = np.array([parent.g + gamma**parent.depth * float(prop.estimate) for _, parent, prop in pending])
+    order = np.argsort(-predicted, kind="stable")  # best prediction first, ties in generation order
+    made: list[tuple[int, Node[Any]]] = [(i, c) for (i, _, _), c in zip(known, _children([(p, t) for _, p, t in known], value, gamma))]
+    best_success = incumbent_g
+    for i, child in made:
+        if child.success and (best_success is None or child.g > best_success):
+            best_success = child.g
+    open_scores: list[float] = []
+    done = 0
+    while done < len(order):
+        size = max(lazy.batch, width) if done == 0 else lazy.batch
+        chosen = [pending[j] for j in order[done : done + size]]
+        done += len(chosen)
+        transitions = lazy.simulate([(parent.state, prop.action) for _, parent, prop in chosen])
+        if len(transitions) != len(chosen):
+            raise ValueError(f"simulate() returned {len(transitions)} transitions for {len(chosen)} pairs")
+        for (i, _, _), child in zip(chosen, _children([(parent, tr) for (_, parent, _), tr in zip(chosen, transitions)], value, gamma)):
+            made.append((i, child))
+            if child.success:
+                if best_success is None or child.g > best_success:
+                    best_success = child.g
+            elif not child.failed:
+                open_scores.append(child.score)
+        if done < len(order):
+            bar = float(predicted[order[done]]) + lazy.margin  # the best any unsimulated child may reach
+            enough = len(open_scores) >= width and sorted(open_scores, reverse=True)[width - 1] >= bar
+            dominated = prune and best_success is not None and bar <= best_success
+            if enough or dominated:
+                break
+    made.sort(key=lambda item: item[0])
+    return [c for _, c in made], len(known), len(order) - done
+
+
 def _root(root_state: Any, value: ValueFn) -> Node[Any]:
     return Node(state=root_state, depth=0, g=0.0, path=(), transitions=(), score=float(_values(value, [root_state])[0]))
 
 
 def beam_search(
     root_state: S,
-    expand: ExpandFn,
+    expand: ExpandFn | LazyExpansion,
     value: ValueFn,
     width: int = 10,
     *,
@@ -273,7 +395,8 @@ def beam_search(
     Args:
         root_state: the state the plan starts from (never terminal).
         expand: ``expand(states)`` -> one list of Transitions per state, same order; called once
-            per depth with the whole beam.
+            per depth with the whole beam. Or a `LazyExpansion`: simulate only the children
+            that can matter (module docstring).
         value: ``value(states)`` -> V̂ of each state, shape (n,), in reward units; called once for
             the root and once per depth on the open children.
         width: beam width (paper: 10). Width 1 is the greedy eq. 7 policy; a wider beam recovers
@@ -294,7 +417,7 @@ def beam_search(
     best_partial = root
     failures: list[Node[S]] = []
     log: list[DepthLog] = []
-    n_expanded = n_calls = n_generated = 0
+    n_expanded = n_calls = n_generated = n_skipped = n_known = 0
     depth_reached = 0
     n_pruned = 0
 
@@ -310,13 +433,21 @@ def beam_search(
             stop_reason=stop_reason,
             log=tuple(log),
             failures=tuple(failures),
+            n_skipped=n_skipped,
+            n_known=n_known,
         )
 
     try:
         for depth in range(1, max_depth + 1):
             if not beam:
                 break
-            children = _expand(beam, expand, value, gamma)
+            if isinstance(expand, LazyExpansion):
+                incumbent_g = None if incumbent is None else incumbent.g
+                children, depth_known, depth_skipped = _expand_lazily(beam, expand, value, gamma, width, incumbent_g, prune)
+            else:
+                children, depth_known, depth_skipped = _expand(beam, expand, value, gamma), 0, 0
+            n_known += depth_known
+            n_skipped += depth_skipped
             n_expanded += len(beam)
             n_calls += 1
             n_generated += len(children)
@@ -354,6 +485,8 @@ def beam_search(
                     n_pruned=n_pruned,
                     best_score=best.score,
                     best_success_g=None if incumbent is None else incumbent.g,
+                    n_known=depth_known,
+                    n_skipped=depth_skipped,
                 )
             )
             if on_depth is not None:
@@ -367,7 +500,7 @@ def beam_search(
 
 def greedy_search(
     root_state: S,
-    expand: ExpandFn,
+    expand: ExpandFn | LazyExpansion,
     value: ValueFn,
     *,
     max_depth: int,
