@@ -466,16 +466,20 @@ def bench_suite(
     workers: WorkersOption = DEFAULT_WORKERS,
     backend: BackendOption = Backend.local,
     ray_address: RayAddressOption = None,
+    params: ParamsOption = None,
     no_screen: Annotated[
         bool, typer.Option("--no-screen", help="Plan with the exhaustive planner (every placement simulated to its end).")
     ] = False,
+    fresh: Annotated[bool, typer.Option("--fresh", help="Recompute every cell, whatever is finished on disk.")] = False,
     out: OutOption = None,
     quiet: QuietOption = False,
 ) -> None:
     """Run an experiment suite (obstacles x methods); finished cells are kept and skipped on rerun.
 
-    A cell made with the other planner (--no-screen or not) is recomputed. --out is the results
-    directory (default results/<suite name>/)."""
+    A finished cell is kept only if everything that decides its result is as in this run
+    (terrain, method, low-level parameters, value and labels, planner settings, noisy replays,
+    package version); a stale one is recomputed and the run says what changed. --out is the
+    results directory (default results/<suite name>/)."""
     with bad_input_exits():
         spec = load_suite(suite)
     out_dir = out or Path("results") / spec.name
@@ -483,7 +487,7 @@ def bench_suite(
         with progress_bars(quiet) as bars, _executor(ctx, workers, backend, ray_address) as executor:
             cells = bars.add("cells", total=len(spec.cells))
             document = SuiteRun(spec, out_dir, executor, say=lambda line: typer.echo(line, err=True), on_cell=cells,
-                                exhaustive=no_screen).run()
+                                exhaustive=no_screen, params_path=params or _default_params(), fresh=fresh).run()
         write_report(out_dir)
     cells_done = document["cells"]
     typer.echo(

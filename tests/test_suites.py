@@ -161,3 +161,67 @@ def test_shipped_suites_load():
     assert angles == [-30, -20, -10, 10, 20, 30]
     assert {m.value.label() for m in load_suite(root / "ablations.yaml").methods if m.value} == {"qp_beta0", "bellman", "td_lr0.002"}
     assert any(m.planner == "rrt" and m.budget_factor >= 10 for m in load_suite(root / "baselines.yaml").methods)
+
+
+# ---------------------------------------------------------------------------------------------
+# Stale cells: a finished cell is kept only while everything that decides it is unchanged
+
+
+def finished_tiny(tmp_path: Path, **kwargs) -> SuiteRun:
+    """A tiny suite whose every cell is on disk as finished (with the run's inputs), no physics."""
+    suite = tmp_path / "tiny.yaml"
+    suite.write_text(TINY)
+    run = SuiteRun(load_suite(suite), tmp_path / "out", SerialExecutor(), **kwargs)
+    for obstacle, method in run.suite.cells:
+        directory = cell_dir(run.out, obstacle, method)
+        directory.mkdir(parents=True)
+        cell = {"obstacle": obstacle, "method": method, "success": True, "inputs": run.inputs(obstacle, method)}
+        (directory / "cell.json").write_text(json.dumps(cell))
+    return run
+
+
+def test_nothing_changed_reruns_no_cell(tmp_path: Path):
+    run = finished_tiny(tmp_path)
+    fresh_look = SuiteRun(run.suite, run.out, SerialExecutor())
+    document = fresh_look.run()  # would plan (minutes) if any cell were stale
+    assert fresh_look.recomputed == [] and fresh_look.stale == {}
+    assert len(document["cells"]) == 4
+
+
+def test_changed_parameters_make_every_cell_stale(tmp_path: Path):
+    from quadclimb.cli import DEFAULT_INITIAL_PARAMS
+
+    run = finished_tiny(tmp_path)
+    retrained = SuiteRun(run.suite, run.out, SerialExecutor(), params_path=DEFAULT_INITIAL_PARAMS)
+    assert all(retrained.load_cell(o, m) is None for o, m in run.suite.cells)
+    assert set(retrained.stale.values()) == {"params changed"}
+
+
+def test_planner_settings_version_and_value_key_a_cell(tmp_path: Path, monkeypatch: pytest.MonkeyPatch):
+    import quadclimb.experiments.runner as runner_module
+
+    run = finished_tiny(tmp_path)
+    exhaustive = SuiteRun(run.suite, run.out, SerialExecutor(), exhaustive=True)
+    assert exhaustive.load_cell("step4cm", "beam2") is None
+    assert exhaustive.stale[("step4cm", "beam2")] == "planner_settings changed"
+    monkeypatch.setattr(runner_module, "__version__", "9.9.9")
+    later = SuiteRun(run.suite, run.out, SerialExecutor())
+    assert later.load_cell("step4cm", "beam2") is None and later.stale[("step4cm", "beam2")] == "package_version changed"
+    monkeypatch.undo()
+    other_value = tmp_path / "value.yaml"
+    other_value.write_text(runner_module.SHIPPED_VALUE.read_text() + "# the same weights in another file\n")
+    monkeypatch.setattr(runner_module, "SHIPPED_VALUE", other_value)
+    refit = SuiteRun(run.suite, run.out, SerialExecutor())
+    assert refit.load_cell("step4cm", "beam2") is None and refit.stale[("step4cm", "beam2")] == "value_sha256 changed"
+
+
+def test_fresh_and_cells_from_before_inputs_are_recomputed(tmp_path: Path):
+    run = finished_tiny(tmp_path)
+    fresh = SuiteRun(run.suite, run.out, SerialExecutor(), fresh=True)
+    assert fresh.load_cell("step0cm", "greedy") is None and fresh.stale[("step0cm", "greedy")] == "--fresh"
+    legacy = cell_dir(run.out, "step0cm", "greedy") / "cell.json"
+    legacy.write_text(json.dumps({"obstacle": "step0cm", "method": "greedy", "success": True}))
+    again = SuiteRun(run.suite, run.out, SerialExecutor())
+    assert again.load_cell("step0cm", "greedy") is None
+    assert again.stale[("step0cm", "greedy")] == "made before cells recorded their inputs"
+    assert again.load_cell("step0cm", "beam2") is not None  # the others are kept

@@ -6,6 +6,11 @@ Layout of the output directory:
 - `cells/<obstacle>__<method>/`: the plan (plan.json, trajectory.npz, summary.md, climb.gif) and
   `cell.json`, the cell's metrics, written last and atomically: a cell with `cell.json` is
   finished and a rerun skips it; a killed cell has none and is recomputed;
+- a finished cell records its `inputs`, everything that decides its result (`SuiteRun.inputs`:
+  the terrain, the method, the low-level parameters, the value weights and the labels they were
+  fitted from, the planner settings, the noisy replays asked for, the package version); a cell
+  whose inputs differ from the run's is stale, and the run recomputes it and says which changed
+  (`--fresh` recomputes every cell);
 - `results.json` (`{"suite", "cells": [...], "max_height": ...}`), rewritten after every cell.
 
 Cells run one after another; each plan expands its nodes in the suite's worker processes.
@@ -22,6 +27,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from quadclimb import __version__
 from quadclimb.artifacts import atomic_write_text, provenance, sha256_file
 from quadclimb.baselines.rrt import RRTSettings, rrt_plan
 from quadclimb.config import dump_terrain, load_terrain
@@ -60,19 +66,27 @@ class SuiteRun:
         say: Callable[[str], None] = lambda s: None,
         on_cell: Callable[[int, int], None] | None = None,
         exhaustive: bool = False,
+        params_path: Path = SHIPPED_PARAMS,
+        fresh: bool = False,
     ):
         """`exhaustive`: plan with `PlannerSettings.exhaustive()` (every placement simulated to
-        its end, `bench-suite --no-screen`) instead of the default screened planner; a cell made
-        with the other planner is stale."""
+        its end, `bench-suite --no-screen`) instead of the default screened planner.
+        `params_path`: the low-level parameters (default the shipped ones). `fresh`: recompute
+        every cell and refit every value, whatever is on disk."""
         self.suite = suite
         self.exhaustive = exhaustive
         self.planner_kind = "exhaustive" if exhaustive else "screened"
+        self.settings = PlannerSettings.exhaustive() if exhaustive else PlannerSettings()
+        self.fresh = fresh
+        self._refitted: set[Path] = set()  # values refitted by this run (--fresh refits each once)
         self.out = Path(out)
         self.executor = executor
         self.say = say
         self.on_cell = on_cell  # on_cell(cells done, cells in the suite), after each cell (progress bars)
-        self.params = load_params(SHIPPED_PARAMS)
+        self.params_path = Path(params_path)
+        self.params = load_params(self.params_path)
         self.recomputed: list[tuple[str, str]] = []  # cells this run computed (not loaded)
+        self.stale: dict[tuple[str, str], str] = {}  # cells found stale, and why
 
     # -- inputs ---------------------------------------------------------------------------
     def terrain_path(self, spec: ObstacleSpec) -> Path:
@@ -87,7 +101,8 @@ class SuiteRun:
         if method.value is None:
             return SHIPPED_VALUE
         path = self.out / "values" / f"{method.value.label()}.yaml"
-        if not path.is_file():
+        if self._refit_needed(path):
+            self._refitted.add(path)
             shipped = load_value(SHIPPED_VALUE, FEATURE_NAMES)
             path.parent.mkdir(parents=True, exist_ok=True)
 
@@ -103,18 +118,54 @@ class SuiteRun:
                 raise ConfigError(self.suite.path, f"methods[{index}].value", f"a value fit that succeeds ({error})") from None
         return path
 
+    def _refit_needed(self, path: Path) -> bool:
+        """A refitted value is redone when missing, fitted from labels other than today's, or
+        (with `fresh`) not yet refitted by this run."""
+        if not path.is_file() or (self.fresh and path not in self._refitted):
+            return True
+        labels = read_data_file(path).get("provenance", {}).get("configs", {}).get("labels", {})
+        return labels.get("sha256") != sha256_file(SHIPPED_LABELS)
+
     # -- cells ----------------------------------------------------------------------------
+    def inputs(self, obstacle: str, method_name: str) -> dict[str, Any]:
+        """Everything that decides a cell's result, as plain data (compared with a finished
+        cell's record). The value is keyed by its file (weights and feature scaling) and, for a
+        method that refits one, by the labels too."""
+        spec = self.suite.obstacle(obstacle)
+        method = self.suite.method(method_name)
+        inputs: dict[str, Any] = {
+            "terrain_sha256": sha256_file(self.terrain_path(spec)),
+            "method": _method_dict(method),
+            "params": {**self.params.to_dict(), "pitch_weight": self.params.pitch_weight},
+            "planner_settings": json.loads(json.dumps(asdict(self.settings))),
+            "replay_noise_seeds": self.suite.replay_noise_seeds,
+            "package_version": __version__,
+        }
+        if method.planner != "rrt":  # RRT grows its tree without a value
+            value = SHIPPED_VALUE if method.value is None else self.out / "values" / f"{method.value.label()}.yaml"
+            inputs["value_sha256"] = sha256_file(value) if value.is_file() else None
+        if method.value is not None:
+            inputs["labels_sha256"] = sha256_file(SHIPPED_LABELS)
+        return inputs
+
     def load_cell(self, obstacle: str, method: str) -> dict[str, Any] | None:
+        """The finished cell, or None if there is none or it is stale (`self.stale` says why)."""
         path = cell_dir(self.out, obstacle, method) / CELL_FILE
         if not path.is_file():
             return None
-        cell = read_data_file(path)
-        spec = self.suite.obstacle(obstacle)
-        # A cell made from another terrain file or method definition is stale.
-        if cell.get("terrain_sha256") != sha256_file(self.terrain_path(spec)) or cell.get("method_spec") != _method_dict(self.suite.method(method)):
+        if self.fresh:
+            self.stale[(obstacle, method)] = "--fresh"
             return None
-        # Cells from before the screened planner were all made by the exhaustive one.
-        if cell.get("planner_settings", "exhaustive") != self.planner_kind:
+        cell = read_data_file(path)
+        recorded = cell.get("inputs")
+        if recorded is None:
+            self.stale[(obstacle, method)] = "made before cells recorded their inputs"
+            return None
+        if self.suite.method(method).value is not None:
+            self.value_path(self.suite.method(method))  # refit first if the labels changed
+        changed = [key for key, value in self.inputs(obstacle, method).items() if recorded.get(key) != value]
+        if changed:
+            self.stale[(obstacle, method)] = ", ".join(changed) + " changed"
             return None
         return cell
 
@@ -125,7 +176,7 @@ class SuiteRun:
         terrain = load_terrain(terrain_path)
         value_path = self.value_path(method)
         directory = cell_dir(self.out, obstacle, method_name)
-        settings = PlannerSettings.exhaustive() if self.exhaustive else PlannerSettings()
+        settings = self.settings
         extra: dict[str, Any] = {}
         start = time.perf_counter()
         if method.planner == "rrt":
@@ -146,7 +197,7 @@ class SuiteRun:
             extra = {"stop_reason": result.search.stop_reason}
         wall = time.perf_counter() - start
         command = f"quadclimb bench-suite --suite {self.suite.path} (cell {obstacle} x {method_name})"
-        prov = provenance(command=command, seed=None, configs={"obstacle": terrain_path, "params": SHIPPED_PARAMS, "value": value_path})
+        prov = provenance(command=command, seed=None, configs={"obstacle": terrain_path, "params": self.params_path, "value": value_path})
         plan_json = write_plan(result, directory, terrain, self.params, prov, SimSettings())
         cell = {
             "obstacle": obstacle,
@@ -162,9 +213,8 @@ class SuiteRun:
             "rollouts": int(moves),
             **extra,
             **self.plan_metrics(plan_json, result),
-            "terrain_sha256": sha256_file(terrain_path),
-            "method_spec": _method_dict(method),
-            "planner_settings": self.planner_kind,
+            "screening": self.planner_kind,
+            "inputs": self.inputs(obstacle, method_name),
             "plan": str(plan_json.relative_to(self.out)),
         }
         if self.suite.gifs and cell["success"]:
@@ -212,7 +262,8 @@ class SuiteRun:
             if cell is not None:
                 self.say(f"[{k}/{len(cells)}] {obstacle} x {method}: kept ({'climbs' if cell['success'] else 'no climb'})")
             else:
-                self.say(f"[{k}/{len(cells)}] {obstacle} x {method}: planning ...")
+                why = self.stale.get((obstacle, method))
+                self.say(f"[{k}/{len(cells)}] {obstacle} x {method}: " + (f"stale ({why}), " if why else "") + "planning ...")
                 cell = self.run_cell(obstacle, method, done)
                 self.say(f"[{k}/{len(cells)}] {obstacle} x {method}: {describe(cell)}")
             done[(obstacle, method)] = cell
@@ -235,7 +286,8 @@ class SuiteRun:
                 self.suite = _with_obstacle(self.suite, spec)
             cell = done.get((spec.name, mh.method)) or self.load_cell(spec.name, mh.method)
             if cell is None:
-                self.say(f"max height: probing {height_cm:g} cm ...")
+                why = self.stale.get((spec.name, mh.method))
+                self.say(f"max height: probing {height_cm:g} cm" + (f" (stale: {why})" if why else "") + " ...")
                 cell = self.run_cell(spec.name, mh.method, done)
             done[(spec.name, mh.method)] = cell
             probes.append({"height_cm": height_cm, "success": cell["success"]})
