@@ -411,6 +411,9 @@ def plan(
     no_screen: Annotated[
         bool, typer.Option("--no-screen", help="Simulate every placement to its end (the paper's exhaustive planner).")
     ] = False,
+    gamma: Annotated[
+        Optional[float], typer.Option(help="Discount factor; the value's own (default) is the only one accepted.", min=0.0, max=1.0)
+    ] = None,
     out: OutOption = None,
     gif: GifOption = None,
     quiet: QuietOption = False,
@@ -447,6 +450,7 @@ def plan(
                 on_moves=lambda moves: search.note(moves=f"{moves} moves simulated"),
                 executor=executor,
                 exhaustive=no_screen,
+                gamma=gamma,
             )
     best = result.best
     verdict = "reached the goal" if result.success else f"did not reach the goal ({result.search.stop_reason})"

@@ -325,3 +325,20 @@ def test_plan_screens_placements_and_no_screen_simulates_them(tmp_path: Path):
     assert screened["placements_skipped"] == exhaustive["placements_skipped"] == 0
     # both share a centering phase among the placements they simulate; one fewer continuation
     assert 0 < screened["moves_simulated_s"] < exhaustive["moves_simulated_s"]
+
+
+def test_plan_searches_with_the_values_own_gamma(tmp_path: Path):
+    theta = np.zeros(len(FEATURE_NAMES))
+    theta[FEATURE_NAMES.index("cg_to_goal")] = -50.0
+    fit = ValueFit(theta, np.ones_like(theta), "qp", 0.0, 0.0, 0.95, None, None, 0, None, None, "hand-made")
+    value = save_value(tmp_path / "v95.yaml", fit, FEATURE_NAMES, {"command": "test: gamma 0.95"})
+    base = ["plan", "--obstacle", "flat", "--params", str(DEFAULT_INITIAL_PARAMS), "--value", str(value), "--beam-width", "1",
+            "--actions", "5", "--max-steps", "1", "--workers", "1"]
+    result = runner.invoke(app, [*base, "-o", str(tmp_path / "p")])
+    assert result.exit_code == 1, result.output  # one footstep does not reach the goal
+    assert json.loads((tmp_path / "p" / "plan.json").read_text())["settings"]["gamma"] == 0.95
+    agreeing = runner.invoke(app, [*base, "--gamma", "0.95", "-o", str(tmp_path / "q")])
+    assert agreeing.exit_code == 1, agreeing.output
+    refused = runner.invoke(app, [*base, "--gamma", "0.9", "-o", str(tmp_path / "r")])
+    assert refused.exit_code == 2 and "--gamma" in refused.output and "0.95" in refused.output
+    assert len(refused.output.strip().splitlines()) == 1 and not (tmp_path / "r").exists()

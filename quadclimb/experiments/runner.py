@@ -191,6 +191,7 @@ class SuiteRun:
             moves = rrt.moves_simulated
         else:
             fit = load_value(value_path, FEATURE_NAMES)
+            settings = replace(settings, gamma=fit.gamma)  # search with the value's own discount
             result = plan_footsteps(terrain, self.params, fit.value, self.executor, width=method.width, settings=settings,
                                     greedy=method.planner == "greedy")
             moves = result.moves_simulated

@@ -198,6 +198,7 @@ def run_plan(
     on_moves: Callable[[int], None] | None = None,
     executor: Executor | None = None,
     exhaustive: bool = False,
+    gamma: float | None = None,
 ) -> tuple[PlanResult, Path]:
     """Plan, write the plan directory (`out`, default `default_plan_dir`) and, with `gif`, render
     the plan's open-loop replay to that file. `on_depth` and `on_moves` as in `plan_footsteps`;
@@ -210,7 +211,11 @@ def run_plan(
     terrain = load_terrain(path)
     params = load_params(params_path)
     fit = load_value(value_path, FEATURE_NAMES)
-    settings = planner_settings(actions, max_steps, exhaustive=exhaustive)
+    # V̂ estimates a return discounted by the gamma it was fitted with: searching with another
+    # mixes two horizons in every score, so an explicit --gamma must agree with it.
+    if gamma is not None and gamma != fit.gamma:
+        raise ConfigError("<command line>", "--gamma", f"the value's own gamma {fit.gamma:g} ({value_path}), or no --gamma")
+    settings = planner_settings(actions, max_steps, gamma=fit.gamma, exhaustive=exhaustive)
     out_dir = out or default_plan_dir(path)
 
     def save(result: PlanResult) -> Path:
