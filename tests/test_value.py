@@ -15,11 +15,13 @@ from quadclimb.highlevel.value import (
     ValueFit,
     ValueFitError,
     ValueQP,
+    bellman_residuals,
     feature_scale,
     fit_bellman_only,
     fit_qp,
     fit_td,
     load_value,
+    margins_for,
     read_value_artifact,
     save_value,
     value_fit_from_dict,
@@ -396,3 +398,30 @@ def test_corrupt_value_file_rejected(tmp_path):
     with pytest.raises(ArtifactError, match=r"line 4, column 1: expected valid YAML syntax") as err:
         load_value(path)
     assert "\n" not in str(err.value)
+
+
+def test_a_terminal_successor_has_no_future_in_the_fit():
+    """Two states on the way to the goal: s0 (x = 2) -> s1 (x = 1) -> goal (x = 0), reward 1 per
+    step; features (x, bias). Treated as the search treats it (terminal, V̂ = 0 past it), the
+    Bellman equations give V̂(s1) = 1, V̂(s0) = 1 + γ: θ = (0.9, 0.1). Bootstrapped from V̂ of the
+    goal state instead (the labels before they recorded terminals), the answer is θ = (0, 10)."""
+    phi_s = np.array([[2.0, 1.0], [1.0, 1.0]])
+    phi_opt = np.array([[1.0, 1.0], [0.0, 1.0]])
+    phi_sub = np.array([[2.5, 1.0], [1.5, 1.0]])
+    common = dict(phi_s=phi_s, phi_next_opt=phi_opt, r_opt=[1.0, 1.0], phi_next_sub=phi_sub, r_sub=[0.0, 0.0], state_id=[0, 1])
+    terminal = ValueDataset(**common, done_opt=[False, True], done_sub=[False, False])
+    bootstrapped = ValueDataset(**common)
+    t = fit_bellman_only(terminal, alpha=1e-9, gamma=0.9, standardize=False)
+    b = fit_bellman_only(bootstrapped, alpha=1e-9, gamma=0.9, standardize=False)
+    np.testing.assert_allclose(t.theta, [0.9, 0.1], atol=1e-6)
+    np.testing.assert_allclose(b.theta, [0.0, 10.0], atol=1e-3)  # ill-conditioned: the ridge shows
+    assert np.allclose(bellman_residuals(t.theta, terminal, 0.9), 0.0, atol=1e-6)
+    # The margin of the last state compares R* alone (no future) with R + γ V̂(s').
+    m = margins_for(t.theta, terminal, 0.9)
+    assert m[1] == pytest.approx(1.0 - (0.0 + 0.9 * (1.5 * 0.9 + 0.1)))
+    # The QP's answer moves too.
+    q_terminal = fit_qp(terminal, alpha=1e-3, beta=1.0, gamma=0.9)
+    q_boot = fit_qp(bootstrapped, alpha=1e-3, beta=1.0, gamma=0.9)
+    assert not np.allclose(q_terminal.theta, q_boot.theta, atol=1e-3)
+    with pytest.raises(ValueError, match="done_opt"):
+        ValueDataset(**common, done_opt=[0.5, 1.0])

@@ -14,8 +14,9 @@
    - `overreach`: a stride 5 or 8 cm longer than a* (at or past the leg's reach);
    each at lateral offsets a*.dy + {-1.5, 0, +1.5} cm (`edge`, `short`, `backward`, `overreach`)
    — about 25 per state, as in the paper's 400 tuples over 16 states.
-3. Each tuple stores the features of s_i, F(s_i, a*_i), F(s_i, a_i) and both rewards: everything
-   `fit-value` needs, so fitting never runs the simulator.
+3. Each tuple stores the features of s_i, F(s_i, a*_i), F(s_i, a_i), both rewards and whether
+   each successor is terminal (the goal reached, or the move failed: the fit, like the search,
+   gives it no future): everything `fit-value` needs, so fitting never runs the simulator.
 """
 
 from __future__ import annotations
@@ -127,6 +128,7 @@ class LabelledState:
     best_reward: float
     best_phi_next: np.ndarray
     suboptimal: list[dict[str, Any]]
+    best_terminal: bool = False  # the demonstration's move reached the goal (its last one)
 
 
 def label_footsteps(
@@ -177,11 +179,13 @@ def label_footsteps(
                         "target": list(a.target),
                         "status": r.info["record"].status,
                         "reward": float(r.reward),
+                        "terminal": bool(r.terminal),
                         "phi_next": mdp.features(r.state),
                     }
                 )
             labelled.append(
-                LabelledState(i, state.next_foot, mdp.features(state), action.offset, float(t.reward), mdp.features(t.state), subs)
+                LabelledState(i, state.next_foot, mdp.features(state), action.offset, float(t.reward), mdp.features(t.state), subs,
+                              bool(t.terminal))
             )
         return labelled
     finally:
@@ -196,7 +200,8 @@ def save_labels(path: Path, labelled: list[LabelledState], prov: dict[str, Any])
                 "index": s.index,
                 "next_foot": LEG_NAMES[s.next_foot],
                 "phi": s.phi,
-                "optimal": {"offset": list(s.best_offset), "reward": s.best_reward, "phi_next": s.best_phi_next},
+                "optimal": {"offset": list(s.best_offset), "reward": s.best_reward, "terminal": s.best_terminal,
+                            "phi_next": s.best_phi_next},
                 "suboptimal": s.suboptimal,
             }
             for s in labelled
@@ -206,12 +211,16 @@ def save_labels(path: Path, labelled: list[LabelledState], prov: dict[str, Any])
 
 
 def load_labels(path: Path) -> tuple[ValueDataset, dict[str, Any]]:
-    """The labels as the arrays of eq. 10 (one row per (s_i, a*_i, a_i) tuple)."""
+    """The labels as the arrays of eq. 10 (one row per (s_i, a*_i, a_i) tuple). Whether each
+    successor is terminal comes from its `terminal` entry; labels from before they recorded it
+    have none, and load as they were fitted then: no successor terminal."""
     document = read_artifact(path, LABELS_KIND)
     names = document.get("feature_names")
     if names != list(FEATURE_NAMES):
         raise ConfigError(path, "feature_names", f"this quadclimb's {len(FEATURE_NAMES)} features in order (labels from another version?)")
-    rows: dict[str, list] = {k: [] for k in ("phi_s", "phi_next_opt", "r_opt", "phi_next_sub", "r_sub", "state_id")}
+    keys = ("phi_s", "phi_next_opt", "r_opt", "phi_next_sub", "r_sub", "state_id", "done_opt", "done_sub")
+    rows: dict[str, list] = {k: [] for k in keys}
+    recorded = []
     try:
         for i, state in enumerate(document["states"]):
             for sub in state["suboptimal"]:
@@ -221,8 +230,17 @@ def load_labels(path: Path) -> tuple[ValueDataset, dict[str, Any]]:
                 rows["phi_next_sub"].append(sub["phi_next"])
                 rows["r_sub"].append(sub["reward"])
                 rows["state_id"].append(i)
+                rows["done_opt"].append(state["optimal"].get("terminal", False))
+                rows["done_sub"].append(sub.get("terminal", False))
+                recorded += ["terminal" in state["optimal"], "terminal" in sub]
     except (KeyError, TypeError) as error:
         raise ConfigError(path, "states", f"states with phi, optimal and suboptimal entries ({error!r})") from None
-    arrays = {k: np.asarray(v, dtype=float) for k, v in rows.items()}
+    if any(recorded) and not all(recorded):
+        raise ConfigError(path, "states", "a terminal entry on every optimal and suboptimal move, or on none")
+    for key in ("done_opt", "done_sub"):
+        if not all(isinstance(v, bool) for v in rows[key]):
+            raise ConfigError(path, "states", "terminal entries that are true or false")
+    arrays = {k: np.asarray(rows[k], dtype=float) for k in keys[:6]}
     arrays["state_id"] = arrays["state_id"].astype(int)
-    return ValueDataset(**arrays), document
+    done = {k: np.asarray(rows[k], dtype=bool) for k in keys[6:]}
+    return ValueDataset(**arrays, **done), document

@@ -8,6 +8,9 @@ Three fits, all returning a `ValueFit` with θ in the ORIGINAL (raw) feature spa
       s.t.        R*_i + γ θᵀφ(s'*_i) − R_i − γ θᵀφ(s'_i) ≥ δ,   i = 1..m
 
   with s'* = F(s, a*), R* = R(s, a*), s' = F(s, a), R = R(s, a). Solved with cvxpy + Clarabel.
+  A terminal successor (the goal reached, or the move failed: `ValueDataset.done_opt`,
+  `done_sub`) has no future, as in the search, which scores it by its reward alone: its γθᵀφ
+  term is 0 in the constraints and in the Bellman residual.
   β = 0 is the supervised-only (SVM-like) variant; α > 0 is then required, because δ grows
   linearly and ‖θ‖² quadratically with the size of θ, which is what bounds the problem.
   No slack variables (footnote 9: unnecessary in the paper's application); if the data are not

@@ -49,6 +49,7 @@ class BellmanRows(NamedTuple):
     phi_s: np.ndarray  # (n, F) φ(s)
     phi_next_opt: np.ndarray  # (n, F) φ(F(s, a*))
     r_opt: np.ndarray  # (n,) R(s, a*), reward units
+    future_next_opt: np.ndarray  # (n, F) what V̂ is bootstrapped from: φ(F(s, a*)), or 0 if terminal
 
 
 @dataclass(frozen=True, eq=False)
@@ -63,6 +64,10 @@ class ValueDataset:
         r_sub: (m,) R(s_i, a_i).
         state_id: (m,) int; tuples with the same s_i share an id and must agree on φ(s_i),
             φ(F(s_i, a*_i)) and R(s_i, a*_i).
+        done_opt, done_sub: (m,) bool, whether F(s_i, a*_i), F(s_i, a_i) is terminal (the goal
+            reached or the move failed): the search gives such a successor no future value, and
+            the fit bootstraps nothing from it (`future_next_opt`, `future_next_sub`). None (labels
+            from before they recorded it) means no successor is terminal.
 
     Raises ValueError on an empty set, mismatched shapes, non-finite values, non-integer ids,
     tuples of one state that disagree, or a "suboptimal" outcome identical to the optimal one
@@ -75,6 +80,8 @@ class ValueDataset:
     phi_next_sub: np.ndarray
     r_sub: np.ndarray
     state_id: np.ndarray
+    done_opt: np.ndarray | None = None
+    done_sub: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         owner = "ValueDataset"
@@ -121,7 +128,20 @@ class ValueDataset:
                 f"{owner}: tuple {i}: the suboptimal action's outcome (phi_next_sub, r_sub) equals the optimal one; "
                 "eq. 8 can never hold for it (a labelling error)"
             )
-        for name, arr in {**mats, **vecs}.items():
+        done = {}
+        for name in ("done_opt", "done_sub"):
+            raw = getattr(self, name)
+            if raw is None:
+                done[name] = np.zeros(m, dtype=bool)
+                continue
+            arr = np.asarray(raw)
+            if arr.shape != (m,) or arr.dtype.kind not in "bui" or not np.all((arr == 0) | (arr == 1)):
+                raise ValueError(f"{owner}.{name}: expected ({m},) booleans, got shape {arr.shape} dtype {arr.dtype}")
+            done[name] = arr.astype(bool)
+        if not np.all(done["done_opt"] == done["done_opt"][ref]):
+            i = int(np.flatnonzero(done["done_opt"] != done["done_opt"][ref])[0])
+            raise ValueError(f"{owner}.done_opt: tuple {i} disagrees with tuple {ref[i]} of the same state")
+        for name, arr in {**mats, **vecs, **done}.items():
             freeze_array(self, name, arr)
         freeze_array(self, "state_id", state_id)
 
@@ -139,10 +159,20 @@ class ValueDataset:
         """Number of distinct states (Bellman terms)."""
         return int(np.unique(self.state_id).size)
 
+    @property
+    def future_next_opt(self) -> np.ndarray:
+        """(m, F) what V̂ of F(s_i, a*_i) is bootstrapped from: its features, or 0 when terminal."""
+        return np.where(self.done_opt[:, None], 0.0, self.phi_next_opt)
+
+    @property
+    def future_next_sub(self) -> np.ndarray:
+        """(m, F) the same for F(s_i, a_i)."""
+        return np.where(self.done_sub[:, None], 0.0, self.phi_next_sub)
+
     def distinct(self) -> BellmanRows:
         """The per-state rows of the Bellman term (footnote 8: distinct s_i only), sorted by id."""
         ids, first = np.unique(self.state_id, return_index=True)
-        return BellmanRows(ids, self.phi_s[first], self.phi_next_opt[first], self.r_opt[first])
+        return BellmanRows(ids, self.phi_s[first], self.phi_next_opt[first], self.r_opt[first], self.future_next_opt[first])
 
     def all_phi(self) -> np.ndarray:
         """(3m, F) every feature row of the data: φ(s), φ(s'*), φ(s'). The standardisation

@@ -51,13 +51,13 @@ class MarginReport(NamedTuple):
 
 def margins_for(theta: np.ndarray, data: ValueDataset, gamma: float) -> np.ndarray:
     """(m,) R*_i + γ θᵀφ(s'*_i) − R_i − γ θᵀφ(s'_i), reward units, raw features."""
-    return (data.r_opt - data.r_sub) + gamma * ((data.phi_next_opt - data.phi_next_sub) @ theta)
+    return (data.r_opt - data.r_sub) + gamma * ((data.future_next_opt - data.future_next_sub) @ theta)
 
 
 def bellman_residuals(theta: np.ndarray, data: ValueDataset, gamma: float) -> np.ndarray:
     """(n_states,) θᵀφ(s) − R* − γ θᵀφ(s'*) over the distinct states, reward units."""
     rows = data.distinct()
-    return rows.phi_s @ theta - rows.r_opt - gamma * (rows.phi_next_opt @ theta)
+    return rows.phi_s @ theta - rows.r_opt - gamma * (rows.future_next_opt @ theta)
 
 
 def _count_satisfied(margins: np.ndarray, delta: float) -> int:
@@ -211,7 +211,7 @@ class ValueQP:
         self.standardize = bool(standardize)
         self.scale = feature_scale(data.all_phi()) if standardize else np.ones(data.n_features)
         rows = data.distinct()
-        diff_next = (data.phi_next_opt - data.phi_next_sub) / self.scale  # (m, F)
+        diff_next = (data.future_next_opt - data.future_next_sub) / self.scale  # (m, F); terminal successors: 0
         reward_gap = data.r_opt - data.r_sub  # (m,)
 
         self.alpha = cp.Parameter(nonneg=True, name="alpha")
@@ -224,7 +224,7 @@ class ValueQP:
 
         margin_lhs = reward_gap + self.gamma * (diff_next @ self.theta_z)
         v_s = (rows.phi_s / self.scale) @ self.theta_z  # V̂(s) per distinct state
-        v_next = (rows.phi_next_opt / self.scale) @ self.theta_z  # V̂(F(s, a*))
+        v_next = (rows.future_next_opt / self.scale) @ self.theta_z  # V̂(F(s, a*)), 0 past a terminal one
         constraints = [
             margin_lhs >= self.delta,
             self.residual == v_s - self.gamma * v_next - rows.r_opt,
@@ -317,7 +317,7 @@ def fit_bellman_only(data: ValueDataset, alpha: float, gamma: float, standardize
     g = _check_number("gamma", gamma, 0.0, 1.0, hi_open=True)
     scale = feature_scale(data.all_phi()) if standardize else np.ones(data.n_features)
     rows = data.distinct()
-    design = (rows.phi_s - g * rows.phi_next_opt) / scale
+    design = (rows.phi_s - g * rows.future_next_opt) / scale
     lhs = np.vstack([design, math.sqrt(a) * np.eye(data.n_features)])
     rhs = np.concatenate([rows.r_opt, np.zeros(data.n_features)])
     theta_z, *_ = np.linalg.lstsq(lhs, rhs, rcond=None)
