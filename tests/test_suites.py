@@ -17,7 +17,13 @@ from typer.testing import CliRunner
 from quadclimb.cli import app
 from quadclimb.config import load_terrain, resolve_obstacle, terrain_config_from_dict
 from quadclimb.experiments.runner import SuiteRun, cell_dir
-from quadclimb.experiments.suites import angled_step_terrain, irregular_step_terrain, load_suite, step_terrain
+from quadclimb.experiments.suites import (
+    angled_step_terrain,
+    four_heights_terrain,
+    irregular_step_terrain,
+    load_suite,
+    step_terrain,
+)
 from quadclimb.parallel import SerialExecutor
 
 runner = CliRunner()
@@ -124,6 +130,8 @@ def test_a_killed_run_keeps_its_finished_cells(tmp_path: Path):
         (("- {family: step, height_cm: [0]}", "- {family: stairs, height_cm: [0]}"), "obstacles[0].family"),
         (("- {obstacle: step4cm}", "- {obstacle: step4cm, methods: [beam9]}"), "obstacles"),
         (("replay_noise_seeds: 2", "replay_noise_seeds: two"), "replay_noise_seeds"),
+        (("- {obstacle: step4cm}", "- {family: four_heights, heights_cm: [[1.5, 3]]}"), "obstacles[1].heights_cm[0]"),
+        (("- {obstacle: step4cm}", "- {family: four_heights, heights_cm: [[1.5, 3, 0]]}"), "obstacles[1].heights_cm[0]"),
     ],
 )
 def test_bad_suite_files_exit_2_with_one_line(tmp_path: Path, change, key):
@@ -139,7 +147,7 @@ def test_bad_suite_files_exit_2_with_one_line(tmp_path: Path, change, key):
 
 def test_generated_terrains_match_the_shipped_ones():
     for generated, shipped in ((step_terrain(4), "step4cm"), (angled_step_terrain(4, 20), "angled_step4cm_20deg"),
-                               (irregular_step_terrain(6, 3), "irregular_6_3")):
+                               (irregular_step_terrain(6, 3), "irregular_6_3"), (four_heights_terrain(1.5, 3, 4.5), "four_heights")):
         a, b = terrain_config_from_dict(generated), load_terrain(resolve_obstacle(shipped))
         assert (a.start_x, a.start_y, a.goal_x) == pytest.approx((b.start_x, b.start_y, b.goal_x))
         assert len(a.boxes) == len(b.boxes)
@@ -150,6 +158,17 @@ def test_generated_terrains_match_the_shipped_ones():
     left, right = terrain_config_from_dict(angled_step_terrain(4, 20)), terrain_config_from_dict(angled_step_terrain(4, -20))
     assert right.goal_x == left.goal_x and right.start_x == left.start_x
     assert right.boxes[0].center[1] == pytest.approx(-left.boxes[0].center[1])
+
+
+def test_four_heights_layouts_come_from_parameters(tmp_path: Path):
+    path = tmp_path / "layouts.yaml"
+    path.write_text(TINY.replace("- {obstacle: step4cm}", "- {family: four_heights, heights_cm: [[1.5, 3, 4.5], [3, 1.5, 4.5], [0, 2, 3]]}"))
+    specs = [o for o in load_suite(path).obstacles if o.family == "four_heights"]
+    assert [o.name for o in specs] == ["four_heights_1_5_3_4_5", "four_heights_3_1_5_4_5", "four_heights_0_2_3"]
+    assert specs[1].parameters == {"left_cm": 3.0, "right_cm": 1.5, "far_cm": 4.5}
+    flat_left = terrain_config_from_dict(specs[2].terrain)
+    assert [b.name for b in flat_left.boxes] == ["right_2cm", "far_3cm"]  # a 0 cm block is the ground
+    assert flat_left.goal_x == pytest.approx(0.27)
 
 
 def test_shipped_suites_load():

@@ -10,6 +10,7 @@ obstacles:                        # each entry: a family with parameter lists, o
   - {family: step, height_cm: [0, 2, 4, 6]}
   - {family: angled_step, height_cm: 4, angle_deg: [-20, 20]}
   - {family: irregular_step, split_cm: [[6, 3], [3, 6]]}     # [right half, left half]
+  - {family: four_heights, heights_cm: [[1.5, 3, 4.5]]}      # [near left, near right, far]
   - {obstacle: four_heights, methods: [beam2]}               # shipped name or path; `methods`
                                                              # limits which methods run on it
 methods:
@@ -41,7 +42,7 @@ SUITE_KIND = "bench_suite"
 SCHEMA_VERSION = 1
 PLANNERS = ("beam", "greedy", "rrt")
 VALUE_METHODS = ("qp", "bellman", "td")
-FAMILIES = ("step", "angled_step", "irregular_step")
+FAMILIES = ("step", "angled_step", "irregular_step", "four_heights")
 
 # Family geometry. The face of every step crosses y = 0 at x = FACE_X, as in the shipped terrains.
 FACE_X = 0.10  # m
@@ -50,6 +51,10 @@ ANGLED_DEPTH = 0.40  # m: deeper, so the whole robot fits on top beyond the (fur
 STEP_WIDTH = 0.80  # m
 HALF_SPAN_Y = 0.132  # m: |y| of the feet at the nominal stance (+ a little)
 GOAL_HALF_WIDTH = 0.219  # m: the goal line is past the face for every |y| up to this
+# Four heights (Fig. 3d, configs/obstacles/four_heights.yaml): two blocks side by side ahead of
+# the robot, x NEAR_X..FAR_X, and a third across the path behind them, x FAR_X..FAR_X + FAR_DEPTH,
+# whose top holds the goal, FAR_GOAL_MARGIN past its face.
+NEAR_X, FAR_X, FAR_DEPTH, FAR_GOAL_MARGIN = 0.10, 0.25, 0.30, 0.02  # m
 
 
 @dataclass(frozen=True)
@@ -57,7 +62,7 @@ class ObstacleSpec:
     """One obstacle of a suite: a generated terrain (`terrain` dict, DESIGN.md format) or a file."""
 
     name: str
-    family: str  # "step", "angled_step", "irregular_step" or "file"
+    family: str  # one of FAMILIES, or "file"
     parameters: dict[str, float]  # e.g. {"height_cm": 4.0}; empty for a file
     terrain: dict[str, Any] | None = None  # generated terrains
     path: Path | None = None  # terrain files
@@ -164,6 +169,24 @@ def irregular_step_terrain(right_cm: float, left_cm: float) -> dict[str, Any]:
                     f"An irregular step: {right_cm:g} cm on the right half, {left_cm:g} cm on the left (generated).", boxes)
 
 
+def four_heights_terrain(left_cm: float, right_cm: float, far_cm: float) -> dict[str, Any]:
+    """The four-height obstacle with other heights: ground, a block ahead-left and one
+    ahead-right (x 0.10..0.25, each half the width), a block across the path behind them
+    (x 0.25..0.55) with the goal 2 cm onto it. (1.5, 3, 4.5) is the shipped `four_heights`."""
+    boxes = []
+    for name, height_cm, sign in (("left", left_cm, 1.0), ("right", right_cm, -1.0)):
+        h = height_cm / 100.0
+        if h > 0:
+            boxes.append({"name": f"{name}_{_cm(height_cm)}cm", "center": [(NEAR_X + FAR_X) / 2, sign * STEP_WIDTH / 4, h / 2],
+                          "size": [FAR_X - NEAR_X, STEP_WIDTH / 2, h], "yaw_deg": 0.0})
+    h = far_cm / 100.0
+    boxes.append({"name": f"far_{_cm(far_cm)}cm", "center": [FAR_X + FAR_DEPTH / 2, 0.0, h / 2],
+                  "size": [FAR_DEPTH, STEP_WIDTH, h], "yaw_deg": 0.0})
+    return _terrain(f"four_heights_{_cm(left_cm)}_{_cm(right_cm)}_{_cm(far_cm)}",
+                    f"Four heights: ground, {left_cm:g} cm ahead-left, {right_cm:g} cm ahead-right, {far_cm:g} cm behind them (generated).",
+                    boxes, goal_x=FAR_X + FAR_GOAL_MARGIN)
+
+
 # ---------------------------------------------------------------------------------------------
 # Reading a suite file
 
@@ -177,7 +200,7 @@ def _number_list(value: Any, file: Path, key: str, low: float, high: float) -> l
 
 def _obstacles(entry: Any, index: int, file: Path) -> list[ObstacleSpec]:
     key = f"obstacles[{index}]"
-    entry = check_mapping(entry, file, key, {"family", "obstacle", "height_cm", "angle_deg", "split_cm", "methods"})
+    entry = check_mapping(entry, file, key, {"family", "obstacle", "height_cm", "angle_deg", "split_cm", "heights_cm", "methods"})
     methods = None
     if "methods" in entry:
         if not isinstance(entry["methods"], list) or not all(isinstance(m, str) for m in entry["methods"]):
@@ -204,6 +227,18 @@ def _obstacles(entry: Any, index: int, file: Path) -> list[ObstacleSpec]:
         for h in _number_list(entry.get("height_cm"), file, f"{key}.height_cm", 0.5, 12.0):
             for a in _number_list(entry.get("angle_deg"), file, f"{key}.angle_deg", -45.0, 45.0):
                 specs.append(ObstacleSpec("", family, {"height_cm": h, "angle_deg": a}, angled_step_terrain(h, a), methods=methods))
+    elif family == "four_heights":
+        layouts = entry.get("heights_cm")
+        if not isinstance(layouts, list) or not layouts:
+            raise ConfigError(file, f"{key}.heights_cm", "a list of [near left, near right, far] heights in cm")
+        for i, triple in enumerate(layouts):
+            if not isinstance(triple, list) or len(triple) != 3:
+                raise ConfigError(file, f"{key}.heights_cm[{i}]", f"three heights [near left, near right, far] in cm, got {triple!r}")
+            left, right, far = (check_number(v, file, f"{key}.heights_cm[{i}]", 0.0, 12.0) for v in triple)
+            if far <= 0:
+                raise ConfigError(file, f"{key}.heights_cm[{i}]", "a far block higher than 0 cm (the goal is on it)")
+            specs.append(ObstacleSpec("", family, {"left_cm": left, "right_cm": right, "far_cm": far},
+                                      four_heights_terrain(left, right, far), methods=methods))
     else:
         splits = entry.get("split_cm")
         if not isinstance(splits, list) or not splits:
