@@ -198,6 +198,20 @@ def _number_list(value: Any, file: Path, key: str, low: float, high: float) -> l
     return [check_number(v, file, f"{key}[{i}]", low, high) for i, v in enumerate(values)]
 
 
+def _height_lists(entry: dict, name: str, parts: tuple[str, ...], file: Path, key: str) -> list[tuple[float, ...]]:
+    """`entry[name]`: a non-empty list of lists of len(parts) heights in cm, each 0-12."""
+    value = entry.get(name)
+    what = f"[{', '.join(parts)}] heights in cm"
+    if not isinstance(value, list) or not value:
+        raise ConfigError(file, f"{key}.{name}", f"a list of {what}")
+    out = []
+    for i, item in enumerate(value):
+        if not isinstance(item, list) or len(item) != len(parts):
+            raise ConfigError(file, f"{key}.{name}[{i}]", f"{len(parts)} {what}, got {item!r}")
+        out.append(tuple(check_number(v, file, f"{key}.{name}[{i}]", 0.0, 12.0) for v in item))
+    return out
+
+
 def _obstacles(entry: Any, index: int, file: Path) -> list[ObstacleSpec]:
     key = f"obstacles[{index}]"
     entry = check_mapping(entry, file, key, {"family", "obstacle", "height_cm", "angle_deg", "split_cm", "heights_cm", "methods"})
@@ -228,25 +242,13 @@ def _obstacles(entry: Any, index: int, file: Path) -> list[ObstacleSpec]:
             for a in _number_list(entry.get("angle_deg"), file, f"{key}.angle_deg", -45.0, 45.0):
                 specs.append(ObstacleSpec("", family, {"height_cm": h, "angle_deg": a}, angled_step_terrain(h, a), methods=methods))
     elif family == "four_heights":
-        layouts = entry.get("heights_cm")
-        if not isinstance(layouts, list) or not layouts:
-            raise ConfigError(file, f"{key}.heights_cm", "a list of [near left, near right, far] heights in cm")
-        for i, triple in enumerate(layouts):
-            if not isinstance(triple, list) or len(triple) != 3:
-                raise ConfigError(file, f"{key}.heights_cm[{i}]", f"three heights [near left, near right, far] in cm, got {triple!r}")
-            left, right, far = (check_number(v, file, f"{key}.heights_cm[{i}]", 0.0, 12.0) for v in triple)
+        for i, (left, right, far) in enumerate(_height_lists(entry, "heights_cm", ("near left", "near right", "far"), file, key)):
             if far <= 0:
                 raise ConfigError(file, f"{key}.heights_cm[{i}]", "a far block higher than 0 cm (the goal is on it)")
             specs.append(ObstacleSpec("", family, {"left_cm": left, "right_cm": right, "far_cm": far},
                                       four_heights_terrain(left, right, far), methods=methods))
     else:
-        splits = entry.get("split_cm")
-        if not isinstance(splits, list) or not splits:
-            raise ConfigError(file, f"{key}.split_cm", "a list of [right_cm, left_cm] pairs")
-        for i, pair in enumerate(splits):
-            if not isinstance(pair, list) or len(pair) != 2:
-                raise ConfigError(file, f"{key}.split_cm[{i}]", f"a pair [right_cm, left_cm], got {pair!r}")
-            r, l_ = (check_number(v, file, f"{key}.split_cm[{i}]", 0.0, 12.0) for v in pair)
+        for r, l_ in _height_lists(entry, "split_cm", ("right", "left"), file, key):
             specs.append(ObstacleSpec("", family, {"right_cm": r, "left_cm": l_}, irregular_step_terrain(r, l_), methods=methods))
     return [ObstacleSpec(s.terrain["name"], s.family, s.parameters, s.terrain, methods=s.methods) for s in specs]
 
