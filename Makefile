@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: help setup demo lint test test-all bench clean lock check-install artifacts train-lowlevel labels value eval-lowlevel plans reproduce
+.PHONY: help setup demo lint test test-all bench clean lock check-install artifacts train-lowlevel labels value eval-lowlevel plans reproduce reproduce-screened reproduce-exhaustive
 
 help:  ## list the targets
 	@grep -E '^[a-zA-Z_-]+:.*## ' $(MAKEFILE_LIST) | sed -E 's/:.*## /\t/' | expand -t 22
@@ -95,6 +95,12 @@ reproduce: $(STAMP)  ## the paper's experiments: suites paper, ablations, baseli
 	$(QC) bench-suite --suite configs/suites/paper.yaml --workers 2
 	$(QC) bench-suite --suite configs/suites/ablations.yaml --workers 2
 	$(QC) bench-suite --suite configs/suites/baselines.yaml --workers 2
+
+reproduce-screened: $(STAMP)  ## the paper suite with the default (screened) planner -> results/paper_screened/ (make bench compares moves)
+	$(QC) bench-suite --suite configs/suites/paper.yaml --workers 2 --out results/paper_screened
+
+reproduce-exhaustive: $(STAMP)  ## the paper suite with the exhaustive planner (--no-screen) -> results/paper_exhaustive/
+	$(QC) bench-suite --suite configs/suites/paper.yaml --workers 2 --no-screen --out results/paper_exhaustive
 
 artifacts: train-lowlevel labels value  ## regenerate every learned artifact, in order
 

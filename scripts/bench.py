@@ -114,25 +114,90 @@ def bench_suite_record() -> dict[str, float]:
             "paper_suite_success_fraction": sum(c["success"] for c in cells) / len(cells)}
 
 
-def bench_plan() -> dict[str, float]:
-    """Wall time of planning the 4 cm step with the shipped parameters and value weights, on 1
-    and 2 worker processes (one run each: a plan takes tens of seconds), and whether it climbed."""
-    import tempfile
+# The planners `bench_plan` runs side by side: the paper's, simulating every placement, each move
+# on its own (`exhaustive_unshared`, the planner before issue 10); the same with the centering phase
+# shared by a state's placements (`exhaustive`: the same plan, bit for bit); and the default
+# planner with screens and early ends (`screened`). All three hand the workers one job at a time
+# (the planner before issue 10 sent a depth's moves in chunks of about 17).
+PLANNERS = ("exhaustive_unshared", "exhaustive", "screened")
 
-    from quadclimb.highlevel.commands import run_plan
+
+def _planner_settings(name: str):
+    from quadclimb.highlevel.mdp import PlannerSettings
+
+    return {
+        "exhaustive_unshared": PlannerSettings.exhaustive(siblings_per_job=1),
+        "exhaustive": PlannerSettings.exhaustive(),
+        "screened": PlannerSettings(),
+    }[name]
+
+
+def bench_plan() -> dict[str, float]:
+    """Planning the 4 cm step with the shipped parameters and value weights on 2 worker
+    processes, with each planner of PLANNERS in one run (one plan each: tens of seconds), and the
+    screened planner on 1 worker: wall time, moves simulated, seconds simulated, footsteps,
+    whether it climbed, and the screened planner's wall time and moves as fractions of the
+    exhaustive ones (issue 10: at most 0.5)."""
+    from quadclimb.config import load_terrain, resolve_obstacle
+    from quadclimb.highlevel.features import FEATURE_NAMES
+    from quadclimb.highlevel.planner import plan_footsteps
+    from quadclimb.highlevel.value import load_value
+    from quadclimb.lowlevel.params import load_params
+    from quadclimb.parallel import make_executor
     from quadclimb.robot import PACKAGE_ROOT
 
-    params = PACKAGE_ROOT / "configs" / "params" / "lowlevel.yaml"
-    value = PACKAGE_ROOT / "configs" / "params" / "value.yaml"
-    if not (params.exists() and value.exists()):
+    params_path = PACKAGE_ROOT / "configs" / "params" / "lowlevel.yaml"
+    value_path = PACKAGE_ROOT / "configs" / "params" / "value.yaml"
+    if not (params_path.exists() and value_path.exists()):
         return {}
+    terrain = load_terrain(resolve_obstacle("step4cm"))
+    params, value = load_params(params_path), load_value(value_path, FEATURE_NAMES)
     out: dict[str, float] = {}
-    for workers in (1, 2):
-        with tempfile.TemporaryDirectory() as tmp:
-            result, _ = run_plan("step4cm", params, value, 10, 15, workers, None, False, Path(tmp), False, "bench")
-        out[f"plan_step4cm_{workers}_workers_s"] = result.wall_s
-        out["plan_step4cm_success"] = float(result.success)
-        out["plan_step4cm_moves_simulated"] = float(result.moves_simulated)
+    runs = [(name, 2) for name in PLANNERS] + [("screened", 1)]
+    for name, workers in runs:
+        with make_executor(workers) as executor:
+            result = plan_footsteps(terrain, params, value.value, executor, width=10, settings=_planner_settings(name))
+        key = f"plan_step4cm_{name}_{workers}_workers"
+        out[f"{key}_s"] = result.wall_s
+        if workers == 2:
+            out[f"plan_step4cm_{name}_success"] = float(result.success)
+            out[f"plan_step4cm_{name}_footsteps"] = float(len(result.best.path))
+            out[f"plan_step4cm_{name}_moves_simulated"] = float(result.moves_simulated)
+            out[f"plan_step4cm_{name}_simulated_s"] = result.simulated_s
+    base = "plan_step4cm_exhaustive_unshared"
+    out["plan_step4cm_screened_wall_fraction"] = out["plan_step4cm_screened_2_workers_s"] / out[f"{base}_2_workers_s"]
+    out["plan_step4cm_screened_moves_fraction"] = out["plan_step4cm_screened_moves_simulated"] / out[f"{base}_moves_simulated"]
+    out["plan_step4cm_shared_wall_fraction"] = out["plan_step4cm_exhaustive_2_workers_s"] / out[f"{base}_2_workers_s"]
+    return out
+
+
+def bench_suite_moves() -> dict[str, float]:
+    """Moves simulated over the whole paper suite, from committed results, for each planner:
+    a results folder of the paper suite counts for the planner its cells say they were made with
+    (`screening`; cells from before the screened planner say nothing and were made by the
+    exhaustive one). Looks in results/paper, results/paper_screened (`make
+    reproduce-screened`) and results/paper_exhaustive (`make reproduce-exhaustive`). Also the
+    cells that climb, and the screened planner's moves as a fraction of the exhaustive one's
+    (issue 10: at most 0.5)."""
+    import json
+
+    from quadclimb.robot import PACKAGE_ROOT
+
+    out: dict[str, float] = {}
+    for folder in ("paper", "paper_screened", "paper_exhaustive"):
+        results = PACKAGE_ROOT / "results" / folder / "results.json"
+        if not results.exists():
+            continue
+        cells = json.loads(results.read_text())["cells"]
+        kinds = {c.get("screening", "exhaustive") for c in cells}
+        if len(kinds) != 1 or f"paper_suite_{next(iter(kinds))}_moves" in out:
+            continue  # a folder of mixed cells, or a planner already counted
+        label = kinds.pop()
+        out[f"paper_suite_{label}_moves"] = float(sum(c["rollouts"] for c in cells))
+        out[f"paper_suite_{label}_cells_climbed"] = float(sum(c["success"] for c in cells))
+        out[f"paper_suite_{label}_cells"] = float(len(cells))
+    if "paper_suite_screened_moves" in out and "paper_suite_exhaustive_moves" in out:
+        out["paper_suite_screened_moves_fraction"] = out["paper_suite_screened_moves"] / out["paper_suite_exhaustive_moves"]
     return out
 
 
@@ -143,6 +208,7 @@ BENCHES: dict[str, Bench] = {
     "training": bench_training_record,
     "suite": bench_suite_record,
     "plan": bench_plan,
+    "suite_moves": bench_suite_moves,
 }
 
 # metric -> (comparison, goal). Foundation issue: FK + all four foot Jacobians under 40 us per
@@ -150,12 +216,16 @@ BENCHES: dict[str, Bench] = {
 TARGETS: dict[str, tuple[str, float]] = {
     "fk_and_jacobians_us": ("<", 40.0),
     "project_nullspace_us": ("<", 10.0),
-    # Low-level issue: the controller and bookkeeping add at most 50% to the raw simulation time
-    # of a rollout; the shipped train-lowlevel run took under 60 minutes on 2 workers.
-    "move_overhead_fraction_of_sim": ("<", 0.5),
+    # Issue 10: the controller and bookkeeping add at most 35% to the raw simulation time of a
+    # move (the low-level issue asked 50%); the shipped train-lowlevel run took under 60 minutes.
+    "move_overhead_fraction_of_sim": ("<", 0.35),
     "train_lowlevel_shipped_wall_s": ("<", 3600.0),
-    # Planner issue: plan step4cm.yaml in under 60 s on 2 workers.
-    "plan_step4cm_2_workers_s": ("<", 60.0),
+    # Planner issue: plan step4cm.yaml in under 60 s on 2 workers (machines differ: see README).
+    "plan_step4cm_screened_2_workers_s": ("<", 60.0),
+    # Issue 10: the screened planner at most half the exhaustive one's wall time on step4cm and
+    # half its moves over the paper suite, side by side in one run.
+    "plan_step4cm_screened_wall_fraction": ("<", 0.5),
+    "paper_suite_screened_moves_fraction": ("<", 0.5),
     # Experiments issue: at least 90% of the paper suite's cells climb.
     "paper_suite_success_fraction": (">", 0.899),
 }
