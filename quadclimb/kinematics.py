@@ -91,12 +91,41 @@ def _foot_joint_rotations(robot: RobotModel) -> np.ndarray:
     return out
 
 
+class _ChainWork:
+    """The chain core's work arrays (joint-major, so each joint's slice is contiguous) and fixed
+    views of them, made once per `Kinematics`."""
+
+    def __init__(self, T2: np.ndarray) -> None:
+        self.coef = np.empty(36)  # (1, sin q, cos q) per joint
+        self.coef_rows = self.coef.reshape(3, N_LEGS, 1, 3)
+        self.M_rows = np.empty((3, N_LEGS, 1, 9))
+        self.M = self.M_rows.reshape(3, N_LEGS, 3, 3)
+        self.A = np.empty((3, N_LEGS, 3, 3))
+        self.T = np.empty((3, N_LEGS, 3, 2))
+        self.T[2] = T2
+        self.M0, self.M1, self.M2 = self.M
+        self.A0, self.A1, self.A2 = self.A
+        self.T0, self.T1 = self.T[0], self.T[1]
+        self.AK = np.empty((3, N_LEGS, 3, 3))
+        # dq[xyz, foot/moment, leg, joint], written through its (joint, leg, xyz, column) view.
+        self.dq = np.empty((3, 24))
+        self.dq_joint_major = self.dq.reshape(3, 2, N_LEGS, 3).transpose(3, 2, 0, 1)
+
+    def __reduce__(self) -> tuple:
+        # Pickling or deep-copying would turn the views into independent arrays: build afresh.
+        return (_ChainWork, (self.T[2].copy(),))
+
+
 class Kinematics:
     """Per-robot constants of the four leg chains, batched over legs as (4, 3 joints, ...).
 
     Chain of leg i (all arrays from `robot.legs[i]`): joint k's frame sits at `origins[k]` with
     rotation `rotations[k]` in its parent's frame and turns about `axes[k]` (own frame); the foot
     centre is `foot_offset` in the tibia frame. Build with `get_kinematics(robot)`.
+
+    The chain core writes its intermediates into work arrays kept on the object (it runs every
+    control step, and at these sizes each numpy call, allocation or view costs about as much as
+    its arithmetic), so one Kinematics must not be used from two threads at once.
     """
 
     def __init__(self, robot: RobotModel) -> None:
@@ -114,9 +143,16 @@ class Kinematics:
         basis = np.stack(
             [self.rotations @ (_EYE3 + self.K2), self.rotations @ self.K, -self.rotations @ self.K2], 2
         )  # (4, 3 joints, 3 terms, 3, 3)
-        self._rot_basis = basis.reshape(N_LEGS, 3, 3, 9)
-        self._coef_scale = np.array([0.0, 1.0, 1.0])  # sin(0 q + π/2) = 1, sin q, sin(q + π/2) = cos q
-        self._coef_phase = np.array([0.5 * np.pi, 0.0, 0.5 * np.pi])
+        # The chain core works joint-major, (3 joints, 4 legs, ...), so that each joint's arrays
+        # are contiguous slices: products and sums on them then need no strided iteration.
+        self._rot_basis = np.ascontiguousarray(basis.reshape(N_LEGS, 3, 3, 9).swapaxes(0, 1))
+        self._K_joint_major = np.ascontiguousarray(self.K.swapaxes(0, 1))
+        # sin(0 q + π/2) = 1, sin q, sin(q + π/2) = cos q: q gathered joint-major, three times
+        # over (`_coef_index`), then scaled and shifted elementwise with no broadcasting.
+        joint, leg = np.meshgrid(np.arange(3), np.arange(N_LEGS), indexing="ij")
+        self._coef_index = np.repeat((3 * leg + joint).reshape(12), 3)
+        self._coef_scale = np.tile([0.0, 1.0, 1.0], 12)
+        self._coef_phase = np.tile([0.5 * np.pi, 0.0, 0.5 * np.pi], 12)
         self.lower = np.asarray(robot.lower, dtype=float)
         self.upper = np.asarray(robot.upper, dtype=float)
 
@@ -148,41 +184,60 @@ class Kinematics:
         self.C1 = np.stack([o[:, 2], m[:, 1, None] * c[:, 1] + m_ge[:, 2, None] * o[:, 2]], -1)
         self.C0 = np.stack([o[:, 1], m[:, 0, None] * c[:, 0] + m_ge[:, 1, None] * o[:, 1]], -1)
         self.Ctop = np.stack([o[:, 0], m_ge[:, 0, None] * o[:, 0]], -1)
-        legs_ = np.arange(N_LEGS)
-        self._blk_leg = legs_[:, None, None]
-        self._blk_row = np.arange(3)[None, :, None]
-        self._blk_col = (6 + 3 * legs_[:, None] + np.arange(3))[:, None, :]
+        self._body_moment = self.body_mass * self.body_com  # kg m, body frame
+        # The Jacobians start as the base-position identity, zeros elsewhere, and the rest is put
+        # at flat indices of the (4, 3, 18): the Euler-angle columns 3..5 from (4 legs, 3 angles
+        # a, xyz) and leg i's joint block (rows xyz, columns 6+3i..8+3i) from (xyz, 3i + joint).
+        self._jac_base = np.zeros((N_LEGS, 3, N_STATE))
+        self._jac_base[:, :, :3] = _EYE3
+        self._jcg_base = np.zeros((3, N_STATE))
+        self._jcg_base[:, :3] = _EYE3
+        leg, angle, xyz = np.ix_(np.arange(N_LEGS), np.arange(3), np.arange(3))
+        self._angle_cols = (leg * 3 * N_STATE + xyz * N_STATE + 3 + angle).reshape(N_LEGS, 9)
+        self._cg_angle_cols = self._angle_cols[0].reshape(3, 3)  # the CG's: (angle a, xyz)
+        xyz, joint = np.arange(3)[:, None], np.arange(12)[None, :]
+        self._leg_block = (joint // 3) * 3 * N_STATE + xyz * N_STATE + 6 + joint
+        self._work = _ChainWork(self.T2)
         self._ik = self._check_ik_shape()
 
     # ----------------------------------------------------------------------------------------
     # Chain core
     def _joint_frames(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """M (4, 3, 3, 3): each joint's rotation relative to its parent, rotations[k] @ Rot(a_k, q_k);
-        A (4, 3, 3, 3): each joint's (child link's) frame orientation in the body frame."""
+        """Joint-major (3 joints, 4 legs, 3, 3): M, each joint's rotation relative to its parent,
+        rotations[k] @ Rot(a_k, q_k); A, each joint's (child link's) frame orientation in the
+        body frame. Both are the work arrays: valid until the next call."""
+        w = self._work
         # Rodrigues, premultiplied by the fixed joint rotation: M = B0 + sin q B1 + cos q B2 with
         # B0 = R (I + K²), B1 = R K, B2 = -R K², as one small matmul over (1, sin q, cos q).
-        coef = np.sin(np.reshape(q, (N_LEGS, 3, 1, 1)) * self._coef_scale + self._coef_phase)
-        M = (coef @ self._rot_basis).reshape(N_LEGS, 3, 3, 3)
-        A = np.empty_like(M)
-        A[:, 0] = M[:, 0]
-        A[:, 1] = M[:, 0] @ M[:, 1]
-        A[:, 2] = A[:, 1] @ M[:, 2]
-        return M, A
+        coef = w.coef
+        np.asarray(q, dtype=float).take(self._coef_index, out=coef)
+        coef *= self._coef_scale
+        coef += self._coef_phase
+        np.sin(coef, out=coef)
+        np.matmul(w.coef_rows, self._rot_basis, out=w.M_rows)
+        w.A0[...] = w.M0
+        np.matmul(w.M0, w.M1, out=w.A1)
+        np.matmul(w.A1, w.M2, out=w.A2)
+        return w.M, w.A
 
-    def _tails(self, M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """T (4, 3 joints, 3, 2): foot centre and downstream mass moment in each joint frame;
-        top (4, 3, 2): the same in the body frame."""
-        T = np.empty((N_LEGS, 3, 3, 2))
-        T[:, 2] = self.T2
-        T[:, 1] = self.C1 + M[:, 2] @ self.T2
-        T[:, 0] = self.C0 + M[:, 1] @ T[:, 1]
-        top = self.Ctop + M[:, 0] @ T[:, 0]
-        return T, top
+    def _tails(self) -> tuple[np.ndarray, np.ndarray]:
+        """After `_joint_frames`: T (3 joints, 4 legs, 3, 2), foot centre and downstream mass
+        moment in each joint frame (the work array); top (4, 3, 2), the same in the body frame."""
+        w = self._work
+        # T_k = C_k + M_{k+1} T_{k+1}: the product written in place, C_k added to it (addition
+        # commutes exactly). T_2 is constant, set once.
+        np.matmul(w.M2, self.T2, out=w.T1)
+        w.T1 += self.C1
+        np.matmul(w.M1, w.T1, out=w.T0)
+        w.T0 += self.C0
+        top = w.M0 @ w.T0
+        top += self.Ctop
+        return w.T, top
 
     def body_feet(self, q: np.ndarray) -> np.ndarray:
         """(4, 3) foot centres in the body frame for joints q (12,) rad."""
-        M, _ = self._joint_frames(q)
-        return self._tails(M)[1][..., 0]
+        self._joint_frames(q)
+        return self._tails()[1][..., 0]
 
     # ----------------------------------------------------------------------------------------
     # Forward kinematics over Ω
@@ -198,35 +253,41 @@ class Kinematics:
         With `with_cg`, also returns the CG (3,) and its Jacobian (3, 18) from the same pass."""
         omega = np.asarray(omega, dtype=float)
         Rd = rpy_with_derivatives(*omega[3:6].tolist())
-        R = Rd[0]
-        M, A = self._joint_frames(omega[6:])
-        T, top = self._tails(M)
+        A = self._joint_frames(omega[6:])[1]
+        T, top = self._tails()
         # ∂/∂q_k of a point fixed in frame k (coordinates T_k) is A_k K_k T_k, since
-        # d/dq Rot(a, q) = Rot K and Rot commutes with K.
-        dq = (A @ self.K) @ T  # (4, 3 joints, 3, 2), body frame
-        dqw = R @ dq  # world frame
-        feet_b = top[..., 0]
-        feet = omega[:3] + feet_b @ R.T
-        jac = np.zeros((N_LEGS, 3, N_STATE))
-        jac[:, :, :3] = _EYE3
-        jac[:, :, 3:6] = (Rd[1:] @ feet_b.T).transpose(2, 1, 0)
-        # Leg i's own block, columns 6+3i..8+3i (rows xyz, columns its three joints).
-        jac[self._blk_leg, self._blk_row, self._blk_col] = dqw[..., 0].transpose(0, 2, 1)
+        # d/dq Rot(a, q) = Rot K and Rot commutes with K. Written transposed into the layout
+        # (xyz, foot/moment, leg, joint), so that the rotation into the world frame is one
+        # (3, 3) @ (3, 24) product: dqw[:, :12] holds the feet's joint columns, dqw[:, 12:] the
+        # CG's. Each element of a matrix-matrix product is one fused multiply-add chain over the
+        # inner index, whatever the batching or memory layout, so this equals R @ dq batched per
+        # joint bit for bit (matrix-vector products are not like that and keep their shapes).
+        w = self._work
+        np.matmul(A, self._K_joint_major, out=w.AK)
+        np.matmul(w.AK, T, out=w.dq_joint_major)
+        dqw = Rd[0] @ w.dq
+        # One product for R and its three derivatives applied to the body-frame feet: columns
+        # 3a + xyz of feet_rd are (∂^a R) p_i for a = 0 (R itself), roll, pitch, yaw.
+        feet_rd = top[..., 0] @ Rd.reshape(12, 3).T  # (4 legs, 12)
+        feet = feet_rd[:, :3] + omega[:3]
+        jac = self._jac_base.copy()
+        jac.put(self._angle_cols, feet_rd[:, 3:])
+        jac.put(self._leg_block, dqw[:, :12])
         if not with_cg:
             return feet, jac
-        cg_b = (self.body_mass * self.body_com + top[..., 1].sum(0)) / self.total_mass
-        cg = omega[:3] + R @ cg_b
-        jcg = np.empty((3, N_STATE))
-        jcg[:, :3] = _EYE3
-        jcg[:, 3:6] = (Rd[1:] @ cg_b).T
-        jcg[:, 6:] = dqw[..., 1].transpose(2, 0, 1).reshape(3, 12) / self.total_mass
+        cg_b = (self._body_moment + np.add.reduce(top[..., 1], 0)) / self.total_mass  # .sum(0), unwrapped
+        cg_rd = Rd @ cg_b  # (4, 3): R cg_b and its derivatives, one matrix-vector product each
+        cg = cg_rd[0] + omega[:3]
+        jcg = self._jcg_base.copy()
+        jcg.put(self._cg_angle_cols, cg_rd[1:])
+        np.divide(dqw[:, 12:], self.total_mass, out=jcg[:, 6:])
         return feet, jac, cg, jcg
 
     def link_com_positions(self, omega: np.ndarray) -> np.ndarray:
         """(17, 3) world COMs: body, then per leg coxa, femur, tibia, foot (URDF link order)."""
         omega = np.asarray(omega, dtype=float)
         R = rpy_matrix(*omega[3:6].tolist())
-        _, A = self._joint_frames(omega[6:])
+        A = self._joint_frames(omega[6:])[1].swapaxes(0, 1)  # leg-major (4, 3 joints, 3, 3)
         p = np.empty((N_LEGS, 4, 3))  # per link: frame origin in the body frame
         p[:, 0] = self.origins[:, 0]
         for k in (1, 2):  # joint k's origin, placed by its parent frame A_{k-1}
@@ -246,8 +307,8 @@ class Kinematics:
         """(3,) world CG (m)."""
         omega = np.asarray(omega, dtype=float)
         R = rpy_matrix(*omega[3:6].tolist())
-        M, _ = self._joint_frames(omega[6:])
-        top = self._tails(M)[1]
+        self._joint_frames(omega[6:])
+        top = self._tails()[1]
         cg_b = (self.body_mass * self.body_com + top[..., 1].sum(0)) / self.total_mass
         return omega[:3] + R @ cg_b
 
@@ -435,22 +496,26 @@ body_feet = body_frame_feet
 def _edge_distances(feet_xy: np.ndarray, cg_xy: np.ndarray):
     """Signed distances of the CG to the three edge lines, positive on the triangle's side.
 
-    Plain Python floats: for three edges this is several times cheaper than numpy calls.
     Returns (sigma, edges [(ex, ey, wx, wy, length, cross)], distances)."""
-    (ax, ay), (bx, by), (qx, qy) = np.asarray(feet_xy, dtype=float).reshape(3, 2).tolist()
+    a, b, c = np.asarray(feet_xy, dtype=float).reshape(3, 2).tolist()
     cx, cy = np.asarray(cg_xy, dtype=float).reshape(2).tolist()
-    verts = ((ax, ay), (bx, by), (qx, qy))
+    return _edges(a, b, c, cx, cy)
+
+
+def _edges(a: Sequence[float], b: Sequence[float], c: Sequence[float], cx: float, cy: float):
+    """`_edge_distances` for the vertices a, b, c ((x, y, ...) sequences) and the CG (cx, cy) as
+    Python floats: for three edges plain floats are several times cheaper than numpy calls."""
+    ax, ay, bx, by, qx, qy = a[0], a[1], b[0], b[1], c[0], c[1]
     # Orientation of the vertex order: +1 counter-clockwise. A degenerate (collinear) triangle
     # takes +1; its edges then point both ways along one line, so the minimum is -|distance|.
     area2 = (bx - ax) * (qy - ay) - (by - ay) * (qx - ax)
     sigma = -1.0 if area2 < 0.0 else 1.0
     edges, dist = [], []
-    for k in range(3):  # edge k runs from vertex k to vertex k+1
-        (px, py), (nx, ny) = verts[k], verts[(k + 1) % 3]
+    for px, py, nx, ny in ((ax, ay, bx, by), (bx, by, qx, qy), (qx, qy, ax, ay)):  # edge k: vertex k to k+1
         ex, ey, wx, wy = nx - px, ny - py, cx - px, cy - py
         length = math.hypot(ex, ey)
         if length < 1e-12:
-            raise ValueError(f"support triangle has coincident feet: {[list(v) for v in verts]}")
+            raise ValueError(f"support triangle has coincident feet: {[[ax, ay], [bx, by], [qx, qy]]}")
         cross = ex * wy - ey * wx
         edges.append((ex, ey, wx, wy, length, cross))
         dist.append(sigma * cross / length)
@@ -466,8 +531,24 @@ def support_margin(feet_xy: np.ndarray, cg_xy: np.ndarray) -> float:
 def support_margin_grad(feet_xy: np.ndarray, cg_xy: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
     """ξ and its analytic gradient w.r.t. the three feet (3, 2) and the CG (2,): the gradient of
     the active (minimum) edge's distance; ξ is only piecewise smooth where two edges tie."""
-    sigma, edges, dist = _edge_distances(feet_xy, cg_xy)
-    k = min(range(3), key=dist.__getitem__)
+    xi, dfeet, dcg = _margin_grad(*_edge_distances(feet_xy, cg_xy))
+    return xi, dfeet.reshape(3, 2), dcg
+
+
+def support_margin_grad_of_points(
+    a: Sequence[float], b: Sequence[float], c: Sequence[float], cx: float, cy: float
+) -> tuple[float, np.ndarray, np.ndarray]:
+    """`support_margin_grad` for the three feet a, b, c given as (x, y[, z]) floats and the CG's
+    (cx, cy), with the feet gradient flat (6,) (the controller's form: no array round trip)."""
+    return _margin_grad(*_edges(a, b, c, cx, cy))
+
+
+def _margin_grad(sigma: float, edges: list, dist: list) -> tuple[float, np.ndarray, np.ndarray]:
+    """(ξ, ∂ξ/∂feet (6,) as (x, y) per foot, ∂ξ/∂cg (2,)) from `_edges`."""
+    # The first minimum, compared as min(range(3), key=dist.__getitem__) does.
+    k = 1 if dist[1] < dist[0] else 0
+    if dist[2] < dist[k]:
+        k = 2
     ex, ey, wx, wy, length, cross = edges[k]
     # d = σ (e x w) / |e| with e = b - a, w = c - a: ∂d/∂c is the inward unit normal n,
     # ∂d/∂b = ∂d/∂e, ∂d/∂a = -∂d/∂e - n.
@@ -475,10 +556,11 @@ def support_margin_grad(feet_xy: np.ndarray, cg_xy: np.ndarray) -> tuple[float, 
     l3 = length**3
     dex = sigma * (wy / length - cross * ex / l3)
     dey = sigma * (-wx / length - cross * ey / l3)
-    dfeet = np.zeros((3, 2))
-    dfeet[(k + 1) % 3] = (dex, dey)
-    dfeet[k] = (-dex - nx, -dey - ny)
-    return dist[k], dfeet, np.array([nx, ny])
+    dfeet = [0.0] * 6
+    j = 2 * ((k + 1) % 3)
+    dfeet[j], dfeet[j + 1] = dex, dey
+    dfeet[2 * k], dfeet[2 * k + 1] = -dex - nx, -dey - ny
+    return dist[k], np.array(dfeet), np.array([nx, ny])
 
 
 def support_margin_of_state(
@@ -505,8 +587,12 @@ def _solve_normal(phi: np.ndarray, rhs: np.ndarray) -> np.ndarray | None:
     """(ΦᵀΦ)⁻¹ rhs by one LAPACK Cholesky solve (dposv), or None if ΦᵀΦ is not positive definite.
 
     The raw LAPACK wrapper costs ~1 µs against ~4.5 µs for np.linalg.solve on a 9x9 system and
-    much more for scipy.linalg.cho_factor/cho_solve; the per-call overhead dominates here."""
-    _, x, info = _dposv(phi.T @ phi, rhs)
+    much more for scipy.linalg.cho_factor/cho_solve; the per-call overhead dominates here.
+    `rhs` is overwritten (callers pass a temporary)."""
+    normal = phi.T @ phi
+    # ΦᵀΦ is exactly symmetric, so its transpose (a Fortran-ordered view, which the wrapper can
+    # use in place) holds the same matrix; overwriting both operands spares the wrapper's copies.
+    _, x, info = _dposv(normal.T, rhs, overwrite_a=True, overwrite_b=True)
     return x if info == 0 else None
 
 
@@ -523,7 +609,7 @@ def project_nullspace(phi: np.ndarray, g: np.ndarray) -> np.ndarray:
 
 def nullspace_projector(phi: np.ndarray) -> np.ndarray:
     """P (18, 18) = I - Φ (ΦᵀΦ)⁻¹ Φᵀ, to reuse one Φ for several directions (g* = P g)."""
-    X = _solve_normal(phi, np.ascontiguousarray(phi.T))
+    X = _solve_normal(phi, np.array(phi.T, order="F"))  # a copy: the solve overwrites it
     if X is None:
         X = np.linalg.pinv(phi)
     return np.eye(N_STATE) - phi @ X

@@ -137,6 +137,11 @@ class Terrain:
             block[3 * i : 3 * i + 3, 3 * i : 3 * i + 3] = rot[i]
         self._block = block
         self._block_t = np.ascontiguousarray(block.T)
+        # Unyawed boxes (most terrains) have identity rotations, so the single-point queries skip
+        # both products: for a finite point, A p and B off are p and off exactly (the other terms
+        # are exact zeros), so the results are the same bits.
+        self._axis_aligned = bool(np.all(yaw == 0.0))
+        self._b_rows = self._b.reshape(k, 3)
 
     @classmethod
     def from_config(cls, cfg: HasBoxes) -> Terrain:
@@ -239,8 +244,11 @@ class Terrain:
     # One point (the controller's moving foot): the same algebra on (3K,) vectors
 
     def _offsets_single(self, p: np.ndarray) -> np.ndarray:
-        local = self._a @ p
-        local -= self._b
+        if self._axis_aligned:
+            local = (p - self._b_rows).reshape(-1)
+        else:
+            local = self._a @ p
+            local -= self._b
         off = np.minimum(np.maximum(local, self._neg_h), self._h)
         off -= local
         return off
@@ -252,7 +260,8 @@ class Terrain:
         if out[0, 2] > 0.0:
             out[0, 2] = 0.0
         if self.n_obstacles > 1:
-            out[1:] += (self._block @ self._offsets_single(p)).reshape(-1, 3)
+            off = self._offsets_single(p)
+            out[1:] += (off if self._axis_aligned else self._block @ off).reshape(-1, 3)
         return out
 
     def distances_single(self, p: np.ndarray) -> np.ndarray:
@@ -277,6 +286,6 @@ class Terrain:
             pts[0, 2] = 0.0
         if self.n_obstacles > 1:
             off = self._offsets_single(p)
-            pts[1:] += (self._block @ off).reshape(-1, 3)
+            pts[1:] += (off if self._axis_aligned else self._block @ off).reshape(-1, 3)
             dist[1:] = np.sqrt((off * off).reshape(-1, 3).sum(axis=1))
         return pts, dist

@@ -33,21 +33,22 @@ from quadclimb.kinematics import (
     N_STATE,
     Kinematics,
     project_nullspace,
-    support_jacobian,
-    support_margin_grad,
+    support_margin_grad_of_points,
 )
 from quadclimb.lowlevel.params import ControllerParams
 from quadclimb.lowlevel.phases import ActiveTerms, PhaseTracker
 from quadclimb.lowlevel.potentials import (
     cg_potential,
-    constraint_potential,
-    goal_potential,
+    constraint_gradient,
+    goal_potential_floats,
     obstacle_geometry,
-    orientation_potential,
-    surface_potential,
+    orientation_gradient_floats,
+    surface_potential_floats,
 )
-from quadclimb.lowlevel.vortex import vortex_field
+from quadclimb.lowlevel.vortex import vortex_field_xz
 from quadclimb.terrain import Terrain
+
+_ZEROS_12 = (0.0,) * 12
 
 
 @dataclass(frozen=True)
@@ -78,15 +79,42 @@ class FootController:
         self.terrain = terrain
         self.params = params
         self.foot = int(foot)
-        self.goal = np.asarray(goal, dtype=float)
+        self.goal = goal
         self.support = np.array([j for j in range(4) if j != self.foot])
-        self._all_feet = np.arange(4)
+        self._support_list = self.support.tolist()
+        # Rows of the (12, 18) stacked foot Jacobians: the support feet's xyz (Φ's columns and
+        # U^f's chain rule) and their xy (ξ's chain rule).
+        self._support_rows = np.array([3 * j + r for j in self._support_list for r in range(3)])
+        self._support_xy_rows = np.array([3 * j + r for j in self._support_list for r in range(2)])
         self.support_start = np.asarray(feet_start, dtype=float)[self.support].copy()
         self.settings = settings
         self.foot_radius = kinematics.robot.foot_radius
         self.phases = PhaseTracker(params)
         self.step_index = 0
         self.last_terms: ActiveTerms | None = None
+
+    # The goal and the support feet's start are also kept as Python floats, which the potentials
+    # take; properties keep the two forms together when a caller replaces one (`FootMove.fork`
+    # sets the goal of a copy).
+    @property
+    def goal(self) -> np.ndarray:
+        """(3,) m, the moving foot's goal."""
+        return self._goal
+
+    @goal.setter
+    def goal(self, value: np.ndarray) -> None:
+        self._goal = np.asarray(value, dtype=float)
+        self._goal_xyz = self._goal.tolist()
+
+    @property
+    def support_start(self) -> np.ndarray:
+        """(3, 3) m, the support feet's positions at the start of the move."""
+        return self._support_start
+
+    @support_start.setter
+    def support_start(self, value: np.ndarray) -> None:
+        self._support_start = np.asarray(value, dtype=float)
+        self._support_start_rows = self._support_start.tolist()
 
     def direction(
         self, omega: np.ndarray, fk: tuple | None = None, nearest: np.ndarray | None = None
@@ -95,37 +123,52 @@ class FootController:
         `fk`: `kin.fk_and_jacobians(omega, with_cg=True)` and `nearest`: the terrain's nearest
         points to the moving foot (K+1, 3), if the caller already has them."""
         p = self.params
-        s = self.support
         feet, jac, cg, jcg = fk if fk is not None else self.kin.fk_and_jacobians(omega, with_cg=True)
-        xi, dxi_dfeet, dxi_dcg = support_margin_grad(feet[s, :2], cg[:2])
+        feet_list = feet.tolist()
+        s0, s1, s2 = self._support_list
+        a, b, c = feet_list[s0], feet_list[s1], feet_list[s2]
+        cx, cy, _ = cg.tolist()
+        xi, dxi_dfeet, dxi_dcg = support_margin_grad_of_points(a, b, c, cx, cy)
         terms = self.phases.update(self.step_index, xi)
         self.step_index += 1
         self.last_terms = terms
 
-        u = feet[self.foot]
-        force = np.zeros(3)  # on the moving foot, U/m
+        # The force on the moving foot (U/m) is summed in Python floats: the same IEEE additions
+        # as on a 3-vector, without the numpy calls.
+        fx = fy = fz = 0.0
         if terms.goal or terms.surface:
             if nearest is None:
-                nearest = self.terrain.nearest_points_single(u)
-            geometry = obstacle_geometry(u, nearest, self.foot_radius)  # shared by both terms
+                nearest = self.terrain.nearest_points_single(feet[self.foot])
+            u, ug = feet_list[self.foot], self._goal_xyz
+            geometry = obstacle_geometry(feet[self.foot], nearest, self.foot_radius)  # shared by both terms
             if terms.goal:
-                force -= goal_potential(u, self.goal, p)[1]
-                force += vortex_field(u, self.goal, nearest, self.foot_radius, p, geometry)
+                gx, gy, gz = goal_potential_floats(u, ug, p)[1]
+                fx, fy, fz = fx - gx, fy - gy, fz - gz
+                vortex = vortex_field_xz(u, ug, geometry, p)
+                # A zero vortex adds +0.0 (what adding np.zeros(3) did).
+                vx, vz = (0.0, 0.0) if vortex is None else vortex
+                fx, fy, fz = fx + vx, fy + 0.0, fz + vz
             if terms.surface:
-                force -= surface_potential(u, self.goal, nearest, self.foot_radius, p, geometry)[1]
-        g = force @ jac[self.foot]  # Jᵀ force, (18,)
+                sx, sy, sz = surface_potential_floats(u, ug, geometry, p)[1]
+                fx, fy, fz = fx - sx, fy - sy, fz - sz
+        g = np.array((fx, fy, fz)) @ jac[self.foot]  # Jᵀ force, (18,)
 
+        jac_rows = jac.reshape(12, N_STATE)  # row 3i + xyz: ∇_Ω of foot i's coordinate
         if terms.cg:
             dU_dxi = cg_potential(xi, p)[1]
             if dU_dxi != 0.0:
-                dxi = dxi_dfeet.reshape(6) @ jac[s, :2].reshape(6, N_STATE) + dxi_dcg @ jcg[:2]
+                dxi = dxi_dfeet @ jac_rows[self._support_xy_rows] + dxi_dcg @ jcg[:2]
                 g -= dU_dxi * dxi
-        g[3:6] -= orientation_potential(omega[3:6], p)[1]
+        # The Euler-angle gradient as a whole 18-vector: subtracting +0.0 elsewhere leaves g as it
+        # is, so this is `g[3:6] -= dU^o` in one operation.
+        o_roll, o_pitch, o_yaw = orientation_gradient_floats(*omega[3:6].tolist(), p)
+        g -= np.array((0.0, 0.0, 0.0, o_roll, o_pitch, o_yaw, *_ZEROS_12))
 
         # During centering the moving foot is still planted, so it is held like a support foot
         # (Φ 18x12): the body shifts over four fixed feet instead of dragging the fourth.
-        held = self._all_feet if terms.centering else s
-        g_star = project_nullspace(support_jacobian(jac, held), g)
-        dUf = constraint_potential(feet[s], self.support_start, p)[1]
-        g_star -= dUf.reshape(9) @ jac[s].reshape(9, N_STATE)
+        jac_support = jac_rows[self._support_rows]  # (9, 18)
+        phi = jac_rows.T if terms.centering else jac_support.T
+        g_star = project_nullspace(phi, g)
+        dUf = constraint_gradient((a, b, c), self._support_start_rows, p)
+        g_star -= dUf @ jac_support
         return g_star, xi

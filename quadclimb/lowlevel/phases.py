@@ -38,6 +38,13 @@ class ActiveTerms(NamedTuple):
 
 
 _CENTERING = ActiveTerms(goal=False, surface=False, cg=True, centering=True)
+# After centering only (foot_on, cg) vary: the four results, built once (one per control step
+# otherwise).
+_AFTER_CENTERING = {
+    (foot_on, cg): ActiveTerms(goal=foot_on, surface=foot_on, cg=cg, centering=False)
+    for foot_on in (False, True)
+    for cg in (False, True)
+}
 
 
 def active_terms(step_index: int, xi: float, centering_before: bool, params: ControllerParams) -> ActiveTerms:
@@ -49,8 +56,7 @@ def active_terms(step_index: int, xi: float, centering_before: bool, params: Con
     """
     if centering_before and step_index < params.tau2 and (step_index < params.tau1 or xi < params.lambda1):
         return _CENTERING
-    foot_on = xi >= params.lambda1
-    return ActiveTerms(goal=foot_on, surface=foot_on, cg=xi < params.lambda2, centering=False)
+    return _AFTER_CENTERING[xi >= params.lambda1, xi < params.lambda2]
 
 
 class PhaseTracker:

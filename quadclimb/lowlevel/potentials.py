@@ -8,14 +8,17 @@ Gradients are with respect to exactly those inputs; `controller.py` chains them 
 with the kinematic Jacobians (dU/dOmega = J^T dU/du). Values are in potential units U (see
 `params.py`). Whether a term is on at all is `phases.py`'s business, not these functions'.
 
-Per-call cost matters (they run every control step), so 3-vector arithmetic is done in Python
-floats (measured ~2x faster than numpy on 3-vectors) and the sums over obstacles are vectorised.
-Inputs must be float numpy arrays (not lists): converting them would cost more than the maths.
+Per-call cost matters (they run every control step), so 3-vector and per-obstacle arithmetic is
+done in Python floats (measured ~2x faster than numpy on 3-vectors) and the sums over obstacles
+are products with the (K+1, 3) offsets. Inputs must be float numpy arrays (not lists): converting
+them would cost more than the maths. The `*_floats` variants take and return Python floats for
+the controller, which sums the forces in floats; they are the same operations in the same order.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import NamedTuple
 
 import numpy as np
@@ -33,24 +36,35 @@ def goal_potential(u: np.ndarray, ug: np.ndarray, params: ControllerParams) -> t
     Returns (U^g, dU^g/du (3,) in U/m). At r = 0 the norm has no gradient; its two terms then
     contribute zero (the y term's gradient is zero there too).
     """
-    ux, uy, uz = u.tolist()
-    gx, gy, gz = ug.tolist()
+    value, grad = goal_potential_floats(u.tolist(), ug.tolist(), params)
+    return value, np.array(grad)
+
+
+def goal_potential_floats(
+    u: Sequence[float], ug: Sequence[float], params: ControllerParams
+) -> tuple[float, tuple[float, float, float]]:
+    """`goal_potential` on and to Python floats: `u`, `ug` as (x, y, z) floats, the gradient as
+    three floats (the controller sums forces in floats)."""
+    ux, uy, uz = u
+    gx, gy, gz = ug
     dx, dy, dz = ux - gx, uy - gy, uz - gz
     r = math.sqrt(dx * dx + dy * dy + dz * dz)
     well = params.rho2 * math.exp(-params.rho3 * r)
     value = params.rho1 * r - well + params.rho4 * dy * dy
     # d/dr of the radial part, divided by r so it scales the direction vector (u - ug).
     radial = (params.rho1 + params.rho3 * well) / r if r > 0.0 else 0.0
-    return value, np.array((radial * dx, radial * dy + 2.0 * params.rho4 * dy, radial * dz))
+    return value, (radial * dx, radial * dy + 2.0 * params.rho4 * dy, radial * dz)
 
 
 class ObstacleGeometry(NamedTuple):
     """The foot-to-obstacle quantities both the surface potential and the vortex need; compute
-    once per control step with `obstacle_geometry` and pass to both to save the work."""
+    once per control step with `obstacle_geometry` and pass to both to save the work. Per-obstacle
+    scalars are Python floats: with K+1 of a handful, float arithmetic beats numpy calls."""
 
-    diff: np.ndarray  # (K+1, 3) m, u - p_k
-    centre: np.ndarray  # (K+1,) m, ||u - p_k|| from the foot centre
-    gap: np.ndarray  # (K+1,) m, d_k = max(||u - p_k|| - foot_radius, 0) from the foot surface
+    diff: np.ndarray  # (K+1, 3) m, u - p_k (an array: the sums over obstacles are products with it)
+    rows: list[list[float]]  # the same offsets as floats, [dx, dy, dz] per obstacle
+    centre: list[float]  # K+1 floats, m, ||u - p_k|| from the foot centre
+    gap: list[float]  # K+1 floats, m, d_k = max(||u - p_k|| - foot_radius, 0) from the foot surface
 
 
 def obstacle_geometry(u: np.ndarray, nearest: np.ndarray, foot_radius: float) -> ObstacleGeometry:
@@ -61,8 +75,10 @@ def obstacle_geometry(u: np.ndarray, nearest: np.ndarray, foot_radius: float) ->
     or penetrates obstacle k.
     """
     diff = u - nearest
-    centre = np.sqrt(np.add.reduce(diff * diff, 1))
-    return ObstacleGeometry(diff, centre, np.maximum(centre - foot_radius, 0.0))
+    rows = diff.tolist()
+    # (dx² + dy²) + dz²: the order in which numpy reduces a row of three.
+    centre = [math.sqrt(dx * dx + dy * dy + dz * dz) for dx, dy, dz in rows]
+    return ObstacleGeometry(diff, rows, centre, [max(c - foot_radius, 0.0) for c in centre])
 
 
 def surface_potential(
@@ -84,22 +100,35 @@ def surface_potential(
     This is the exact gradient of the distance to a convex box (or the ground plane) from a point
     outside it, so the nearest points need no derivative of their own.
     """
-    ux, uy, uz = u.tolist()
-    gx, gy, gz = ug.tolist()
+    if geometry is None:
+        geometry = obstacle_geometry(u, nearest, foot_radius)
+    value, grad = surface_potential_floats(u.tolist(), ug.tolist(), geometry, params)
+    return value, np.array(grad)
+
+
+def surface_potential_floats(
+    u: Sequence[float], ug: Sequence[float], geometry: ObstacleGeometry, params: ControllerParams
+) -> tuple[float, tuple[float, float, float]]:
+    """`surface_potential` on and to Python floats: `u`, `ug` as (x, y, z) floats, `geometry` of
+    `u`, the gradient as three floats."""
+    ux, uy, uz = u
+    gx, gy, gz = ug
     dx, dy, dz = ux - gx, uy - gy, uz - gz
     fade_exp = math.exp(-params.rho7 * (dx * dx + dy * dy + dz * dz))
     fade = 1.0 - fade_exp
 
-    diff, centre, gap = geometry if geometry is not None else obstacle_geometry(u, nearest, foot_radius)
-    decay = np.exp(-params.rho6 * gap)  # (K+1,); rho5 is applied to the sums, in floats
-    total = params.rho5 * sum(decay.tolist())  # builtin sum of K+1 floats: 4x cheaper than .sum()
+    diff, _, centre, gap = geometry
+    # numpy's exp (not math.exp, which rounds differently); rho5 is applied to the sums.
+    decay = np.exp([-params.rho6 * d for d in gap]).tolist()
+    total = params.rho5 * sum(decay)  # builtin sum of K+1 floats: 4x cheaper than .sum()
     # d/du of rho5 exp(-rho6 d_k) = -rho6 rho5 decay_k (u - p_k)/||u - p_k||, only where d_k > 0.
     # Where the foot is clear, centre > foot_radius >= 0; the 1e-300 only keeps the rows that
     # (gap > 0) zeroes from dividing by 0, and is below rounding for every other row.
-    wx, wy, wz = (((gap > 0.0) * decay / (centre + 1e-300)) @ diff).tolist()
+    weights = [(1.0 if d > 0.0 else 0.0) * e / (c + 1e-300) for d, e, c in zip(gap, decay, centre)]
+    wx, wy, wz = (np.array(weights) @ diff).tolist()
     a = 2.0 * params.rho7 * fade_exp * total
     b = -params.rho6 * params.rho5 * fade
-    return fade * total, np.array((a * dx + b * wx, a * dy + b * wy, a * dz + b * wz))
+    return fade * total, (a * dx + b * wx, a * dy + b * wy, a * dz + b * wz)
 
 
 def cg_potential(xi: float, params: ControllerParams) -> tuple[float, float]:
@@ -124,7 +153,14 @@ def orientation_potential(rpy: np.ndarray, params: ControllerParams) -> tuple[fl
     roll, pitch, yaw = rpy.tolist()
     w_roll, w_pitch, w_yaw = params.rho10, params.pitch_weight, params.rho11
     value = w_roll * (1.0 - math.cos(roll)) + w_pitch * (1.0 - math.cos(pitch)) + w_yaw * (1.0 - math.cos(yaw))
-    return value, np.array((w_roll * math.sin(roll), w_pitch * math.sin(pitch), w_yaw * math.sin(yaw)))
+    return value, np.array(orientation_gradient_floats(roll, pitch, yaw, params))
+
+
+def orientation_gradient_floats(
+    roll: float, pitch: float, yaw: float, params: ControllerParams
+) -> tuple[float, float, float]:
+    """dU^o/d(psi1, psi2, psi3) of `orientation_potential` as three floats, without its value."""
+    return params.rho10 * math.sin(roll), params.pitch_weight * math.sin(pitch), params.rho11 * math.sin(yaw)
 
 
 def constraint_potential(
@@ -139,9 +175,23 @@ def constraint_potential(
     return params.rho12 * float(np.vdot(diff, diff)), (2.0 * params.rho12) * diff
 
 
+def constraint_gradient(
+    support_feet: Sequence[Sequence[float]], support_feet0: Sequence[Sequence[float]], params: ControllerParams
+) -> np.ndarray:
+    """dU^f/d support_feet of `constraint_potential`, flat (9,), without its value (the controller
+    needs only the gradient). The feet as three (x, y, z) rows of floats (lists or arrays); the
+    same differences and products as `constraint_potential`'s, in floats."""
+    k = 2.0 * params.rho12
+    return np.array([k * (x - x0) for row, row0 in zip(support_feet, support_feet0) for x, x0 in zip(row, row0)])
+
+
 __all__ = [
     "cg_potential",
+    "constraint_gradient",
     "constraint_potential",
+    "goal_potential_floats",
+    "orientation_gradient_floats",
+    "surface_potential_floats",
     "goal_potential",
     "orientation_potential",
     "ObstacleGeometry",

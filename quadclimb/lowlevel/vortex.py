@@ -24,8 +24,10 @@ Above the front edge, u - p_k = (-a, 0, b) gives v~_k along (b, 0, a): forward a
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
+
 import numpy as np
-from scipy.special import expit
 
 from quadclimb.lowlevel.params import ControllerParams
 from quadclimb.lowlevel.potentials import ObstacleGeometry, obstacle_geometry
@@ -34,30 +36,36 @@ from quadclimb.lowlevel.potentials import ObstacleGeometry, obstacle_geometry
 FLAT_TOL = 1e-9
 
 
+def _expit(a: float) -> float:
+    """scipy.special.expit(a) = 1 / (1 + exp(-a)) for one float: scipy computes exactly this with
+    the C library's exp, which math.exp calls too, so the bits are the same; where exp(-a)
+    overflows scipy's inf gives 0, and so does this. A call into scipy costs more per control
+    step than the K+1 floats."""
+    try:
+        return 1.0 / (1.0 + math.exp(-a))
+    except OverflowError:
+        return 0.0
+
+
 def _vortex_weights(
-    u: np.ndarray,
-    ug: np.ndarray,
-    nearest: np.ndarray,
-    foot_radius: float,
-    params: ControllerParams,
-    geometry: ObstacleGeometry | None,
+    u: Sequence[float], ug: Sequence[float], geometry: ObstacleGeometry, params: ControllerParams
 ) -> tuple[float, np.ndarray, np.ndarray] | None:
     """(side, w (K+1,), diff (K+1,3)) with v~_k = side rho13 w_k (-diff_kz, 0, diff_kx), or None
-    when every v~_k is 0."""
-    ux, _, uz = u.tolist()
-    gx, _, gz = ug.tolist()
+    when every v~_k is 0. `u`, `ug` as (x, y, z) floats; `geometry` of `u`."""
+    ux, _, uz = u
+    gx, _, gz = ug
     to_goal_x = ux - gx
     # Above the goal and close to it in x: the goal potential alone pulls the foot in.
     if (uz > gz and abs(to_goal_x) < params.rho16) or to_goal_x == 0.0:
         return None
-    diff, _, gap = geometry if geometry is not None else obstacle_geometry(u, nearest, foot_radius)
-    dx = diff[:, 0]
-    # expit(a) = 1 / (1 + exp(-a)), computed without overflow for any distance.
-    strength = expit(params.rho14 * (params.rho15 - gap))
-    # Rows that are not flat have ||v_k|| = hypot(dx, dz) >= |dx| >= FLAT_TOL, so the maximum()
-    # leaves them alone and only keeps the zeroed flat rows from dividing by 0.
-    w = (np.abs(dx) >= FLAT_TOL) * strength / np.maximum(np.hypot(dx, diff[:, 2]), FLAT_TOL)
-    return (1.0 if to_goal_x > 0.0 else -1.0), w, diff
+    diff, rows, _, gap = geometry
+    # 1 / (1 + exp(rho14 (s_k - rho15))), without overflow for any distance.
+    strength = [_expit(params.rho14 * (params.rho15 - d)) for d in gap]
+    norm = np.hypot(diff[:, 0], diff[:, 2]).tolist()  # ||v_k|| (numpy's hypot: math.hypot rounds differently)
+    # Rows that are not flat have ||v_k|| = hypot(dx, dz) >= |dx| >= FLAT_TOL, so the max() leaves
+    # them alone and only keeps the zeroed flat rows from dividing by 0.
+    w = [(1.0 if abs(r[0]) >= FLAT_TOL else 0.0) * s / max(n, FLAT_TOL) for r, s, n in zip(rows, strength, norm)]
+    return (1.0 if to_goal_x > 0.0 else -1.0), np.array(w), diff
 
 
 def vortex_components(
@@ -76,7 +84,9 @@ def vortex_components(
     foot_radius)` if already computed.
     """
     out = np.zeros((len(nearest), 3))
-    parts = _vortex_weights(u, ug, nearest, foot_radius, params, geometry)
+    if geometry is None:
+        geometry = obstacle_geometry(u, nearest, foot_radius)
+    parts = _vortex_weights(u.tolist(), ug.tolist(), geometry, params)
     if parts is not None:
         side, w, diff = parts
         scale = (side * params.rho13) * w
@@ -98,14 +108,26 @@ def vortex_field(
     Same inputs as `vortex_components`. This is a vector field, not a gradient: it has no
     potential, and the controller adds it to -dU/du.
     """
-    parts = _vortex_weights(u, ug, nearest, foot_radius, params, geometry)
+    if geometry is None:
+        geometry = obstacle_geometry(u, nearest, foot_radius)
+    xz = vortex_field_xz(u.tolist(), ug.tolist(), geometry, params)
+    return np.zeros(3) if xz is None else np.array((xz[0], 0.0, xz[1]))
+
+
+def vortex_field_xz(
+    u: Sequence[float], ug: Sequence[float], geometry: ObstacleGeometry, params: ControllerParams
+) -> tuple[float, float] | None:
+    """The x and z parts of `vortex_field` on and to Python floats (`u`, `ug` as (x, y, z)
+    floats, `geometry` of `u`; the controller sums forces in floats), or None when the field is
+    zero."""
+    parts = _vortex_weights(u, ug, geometry, params)
     if parts is None:
-        return np.zeros(3)
+        return None
     side, w, diff = parts
     # v_k is linear in u - p_k, so sum the weighted offsets once and cross with y_hat after.
     sx, _, sz = (w @ diff).tolist()
     k = side * params.rho13
-    return np.array((-k * sz, 0.0, k * sx))
+    return -k * sz, k * sx
 
 
-__all__ = ["FLAT_TOL", "vortex_components", "vortex_field"]
+__all__ = ["FLAT_TOL", "vortex_components", "vortex_field", "vortex_field_xz"]

@@ -121,6 +121,7 @@ class World:
         self._kd = [float(s.velocity_gain)] * N_JOINTS
         self._targets = np.zeros(N_JOINTS)
         self._scratch = np.zeros(N_JOINTS)
+        self._lower, self._upper = self.robot.lower, self.robot.upper
         q0 = [st[0] for st in pybullet.getJointStates(self.robot_id, self._joint_ids, physicsClientId=c)]
         # setJointMotorControl2 is the only call that sets the motor's velocity clamp; the clamp
         # persists, so set_targets can use the cheaper array call afterwards (module docstring).
@@ -289,7 +290,7 @@ class World:
         pos, quat = pybullet.getBasePositionAndOrientation(rid, physicsClientId=c)
         rpy = pybullet.getEulerFromQuaternion(quat)
         js = pybullet.getJointStates(rid, self._joint_ids, physicsClientId=c)
-        return np.array([*pos, *rpy, *(st[0] for st in js)])
+        return np.array([*pos, *rpy, *[st[0] for st in js]])
 
     def state36(self) -> np.ndarray:
         """(36,) (Ω, dΩ/dt): Ω as in `omega`, then base velocity (m/s, world), Euler-angle rates
@@ -350,12 +351,13 @@ class World:
         q = np.asarray(q, dtype=float)
         if q.shape != (N_JOINTS,):
             q = q.reshape(N_JOINTS)
-        new = np.maximum(q, self.robot.lower, out=self._scratch)
-        np.minimum(new, self.robot.upper, out=new)
+        new = np.maximum(q, self._lower, out=self._scratch)
+        np.minimum(new, self._upper, out=new)
         values = new.tolist()
         if not math.isfinite(sum(values)):  # ±inf were clipped, so only NaN gets here
             raise ValueError(f"servo targets must not be NaN, got {q}")
-        self._targets[:] = new
+        # Swap the buffers rather than copy: _targets now holds the new targets.
+        self._targets, self._scratch = new, self._targets
         pybullet.setJointMotorControlArray(
             self.robot_id,
             self._joint_ids,
@@ -383,17 +385,20 @@ class World:
     def contacts(self) -> Contacts:
         """Robot-terrain contacts from the last sim step: one getContactPoints call, classified
         by link. Points farther apart than `settings.contact_tolerance` are not contacts."""
-        feet = np.zeros(4, dtype=bool)
-        forces = np.zeros(4)
+        # Called every control step: plain Python lists while classifying, one array each at
+        # the end (numpy scalar item access in the loop costs more than the loop).
+        feet = [False, False, False, False]
+        forces = [0.0, 0.0, 0.0, 0.0]
         obstacles: list[set[int]] = [set(), set(), set(), set()]
         non_foot: set[str] = set()
         tol = self.settings.contact_tolerance
+        obstacle_of_body, leg_of_foot = self._obstacle_of_body, self._leg_of_foot
         for pt in pybullet.getContactPoints(bodyA=self.robot_id, physicsClientId=self.client):
             # pt: (flag, bodyA, bodyB, linkA, linkB, posA, posB, normalB->A, distance, normalForce, ...)
-            obstacle = self._obstacle_of_body.get(pt[2])
+            obstacle = obstacle_of_body.get(pt[2])
             if obstacle is None or pt[8] > tol:
                 continue
-            leg = self._leg_of_foot.get(pt[3])
+            leg = leg_of_foot.get(pt[3])
             if leg is None:
                 non_foot.add(self._link_name_of[pt[3]])
             else:
@@ -401,10 +406,10 @@ class World:
                 forces[leg] += pt[9]
                 obstacles[leg].add(obstacle)
         return Contacts(
-            feet=feet,
+            feet=np.array(feet),
             non_foot_links=tuple(sorted(non_foot)),
             foot_obstacles=tuple(tuple(sorted(o)) for o in obstacles),
-            foot_forces=forces,
+            foot_forces=np.array(forces),
         )
 
     def standing_feet(self, gap: float = STANDING_GAP) -> np.ndarray:
