@@ -138,9 +138,12 @@ def vertical_face_distance(
     nearest = (terrain.nearest_points_single(point) if nearest is None else nearest)[1:]
     tops = terrain.box_top_heights
     on_side = nearest[:, 2] < tops - 1e-6
-    if not np.any(on_side):
+    if not on_side.any():
         return math.inf
-    d = np.linalg.norm(nearest[on_side] - point, axis=1) - foot_radius
+    # The row norms as np.linalg.norm(axis=1) computes them, without its Python-level dispatch
+    # (this runs every control step).
+    offsets = nearest[on_side] - point
+    d = np.sqrt(np.add.reduce(offsets * offsets, axis=1)) - foot_radius
     return float(max(d.min(), 0.0))
 
 
@@ -176,6 +179,7 @@ class FootMove:
         # and the next controller step.
         self.fk = self.kin.fk_and_jacobians(self.omega, with_cg=True)
         self.feet_start = self.fk[0]
+        self._support_start = self.feet_start[self.support]
         self.nearest = world.terrain.nearest_points_single(self.feet_start[foot])
         self.controller = FootController(self.kin, world.terrain, params, foot, self.goal, self.feet_start, settings)
         self.control_dt = world.settings.timestep * world.settings.steps_per_control
@@ -216,7 +220,7 @@ class FootMove:
         against the ground). Call it once per control step: the controller keeps its phase."""
         direction, self._xi = self.controller.direction(self.omega, self.fk, self.nearest)
         delta = self.settings.step_size * direction[6:]
-        overshoot = float(np.max(np.abs(delta) / self.max_delta))
+        overshoot = float((np.abs(delta) / self.max_delta).max())
         if overshoot > 1.0:
             delta /= overshoot
         return delta
@@ -245,7 +249,10 @@ class FootMove:
             raise RuntimeError(f"the move has ended ({self.status})")
         world, limits = self.world, self.limits
         xi = self.support_margin()
-        self.targets = np.clip(self.targets + delta, world.robot.lower, world.robot.upper)
+        # np.clip's result, without its Python-level dispatch (this runs every control step).
+        targets = self.targets + delta
+        np.maximum(targets, world.robot.lower, out=targets)
+        self.targets = np.minimum(targets, world.robot.upper, out=targets)
         noise = self.servo_noise_std
         command = self.targets if noise <= 0.0 else self.targets + self.rng.normal(0.0, noise, 12)
         world.set_targets(command)
@@ -259,36 +266,38 @@ class FootMove:
         omega = self.omega = world.omega()
         self._measured[k] = omega
         velocity = world.base_velocity()
-        if not np.all(np.isfinite(omega)) or float(velocity @ velocity) > self._explode_speed_sq:
+        if not np.isfinite(omega).all() or float(velocity @ velocity) > self._explode_speed_sq:
             self.status = "numerical"
             return self.status
         self.fk = self.kin.fk_and_jacobians(omega, with_cg=True)
         feet = self.fk[0]
-        to_goal = feet[self.foot] - self.goal
+        u = feet[self.foot]
+        to_goal = u - self.goal
         self.foot_error = math.sqrt(float(to_goal @ to_goal))
-        drift = feet[self.support] - self.feet_start[self.support]
+        drift = feet[self.support] - self._support_start
         self.max_drift = max(self.max_drift, math.sqrt(float(np.einsum("ij,ij->i", drift, drift).max())))
         terrain = world.terrain
-        self.nearest = terrain.nearest_points_single(feet[self.foot])
-        face = vertical_face_distance(terrain, feet[self.foot], world.robot.foot_radius, self.nearest)
+        self.nearest = terrain.nearest_points_single(u)
+        face = vertical_face_distance(terrain, u, world.robot.foot_radius, self.nearest)
         self.min_face = min(self.min_face, face)
         contacts = world.contacts()
-        self._foot_trace[k] = feet[self.foot]
-        self._foot_touching[k] = contacts.feet[self.foot]
+        touching = bool(contacts.feet[self.foot])
+        self._foot_trace[k] = u
+        self._foot_touching[k] = touching
         if contacts.non_foot_links:
             self.status = "non_foot_contact"
         elif abs(omega[3]) > self._tip or abs(omega[4]) > self._tip:
             self.status = "tip_over"
         elif self.max_drift > limits.slip_tolerance:
             self.status = "support_slip"
-        elif self.foot_error < limits.goal_tolerance and contacts.feet[self.foot]:
+        elif self.foot_error < limits.goal_tolerance and touching:
             self._settled += 1
             if self._settled >= limits.settle_control_steps:
                 self.status = "reached"
         else:
             self._settled = 0
         if self.status is None and self._early is not None:
-            self.status = self._early_end(k, xi, omega, face, bool(contacts.feet[self.foot]))
+            self.status = self._early_end(k, xi, omega, face, touching)
         if self.status is None and self.steps >= self.max_steps:
             self.status = "time_limit"
         return self.status
