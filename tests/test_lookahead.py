@@ -59,7 +59,7 @@ def test_unstable_support_fires_on_a_thin_support_triangle(step4):
 
 def test_on_edge_fires_at_the_rim_of_a_step_only(step4):
     omega, feet = standing()
-    rim = np.array([0.10 + 0.001, feet[0, 1], 0.04 + R])  # face at x = 0.10
+    rim = np.array([0.10 + 0.0003, feet[0, 1], 0.04 + R])  # face at x = 0.10
     before = np.array([0.08, feet[0, 1], R])
     on_top = np.array([0.12, feet[0, 1], 0.04 + R])
     assert list(step4.on_edge(np.array([rim, before, on_top]))) == [True, False, False]

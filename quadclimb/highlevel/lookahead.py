@@ -59,7 +59,9 @@ class LookaheadSettings:
 
     reach_slack: float = 0.004  # m beyond the leg's reach from the current body pose
     min_support_inradius: float = 0.015  # m; reached moves had >= 46 mm on step2_6cm
-    edge_clearance: float = 0.003  # m around the target's xy
+    # m around the target's xy. The width-2 climb of four_heights needs a foothold within 1 mm
+    # of a block's rim: at 1-3 mm the screen removed it and that climb failed (measured).
+    edge_clearance: float = 0.0005
     edge_height: float = 0.005  # m of height change that makes an edge
     predicted_foot_speed: float = 0.041  # m/s of foot travel (fit to reached moves on step2_6cm)
     body_follow: float = 0.5  # of the feet centroid's shift (0.5 predicted best on step2_6cm)
