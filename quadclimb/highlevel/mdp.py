@@ -237,6 +237,7 @@ class FootstepMDP:
         try:
             out = []
             shared_s = shared.steps * shared.control_dt
+            shared_counted = False  # the first forked move carries the shared steps' seconds
             for a in actions:
                 move = shared.fork(np.array(a.target))
                 if move is None:
@@ -247,11 +248,10 @@ class FootstepMDP:
                     move._advance(move.policy_delta())
                 transition = self._transition(state, a, move.outcome())
                 record = transition.info["record"]
-                record.simulated_s = record.duration - shared_s  # the shared part: counted once, below
+                if shared_counted:
+                    record.simulated_s = record.duration - shared_s
+                shared_counted = True
                 out.append(transition)
-            first = next((t for t in out if t.info["record"].simulated_s < t.info["record"].duration), None)
-            if first is not None:
-                first.info["record"].simulated_s += shared_s
         finally:
             world.remove_snapshot(snap)
         return out
@@ -260,15 +260,20 @@ class FootstepMDP:
         if action.foot != state.next_foot:
             raise ValueError(f"action moves {LEG_NAMES[action.foot]}, but {LEG_NAMES[state.next_foot]} is next")
 
+    def reward_parts(self, progress_m: float, duration_s: float, failed: bool) -> dict[str, float]:
+        """R(s, a) by parts (section IV-A): `progress_m` of CG progress along +x, a move of
+        `duration_s`, and whether it failed."""
+        return {
+            "progress": self.settings.progress_weight * progress_m,
+            "time": -self.settings.time_weight * duration_s,
+            "failure": -self.settings.failure_penalty if failed else 0.0,
+        }
+
     def _transition(self, state: PlanState, action: FootAction, outcome: MoveOutcome) -> Transition:
         """The transition of a move that has just ended in this MDP's world."""
         after = self._state_here(state.steps + 1, state.sim_time + outcome.duration)
         failed = not outcome.reached
-        parts = {
-            "progress": self.settings.progress_weight * float(after.cg[0] - state.cg[0]),
-            "time": -self.settings.time_weight * outcome.duration,
-            "failure": -self.settings.failure_penalty if failed else 0.0,
-        }
+        parts = self.reward_parts(float(after.cg[0] - state.cg[0]), outcome.duration, failed)
         success = not failed and self.is_goal(after, self.world.standing_feet())
         record = StepRecord(outcome.status, outcome.duration, parts, outcome)
         return Transition(
@@ -283,7 +288,7 @@ class FootstepMDP:
     def screened(self, state: PlanState, action: FootAction, kind: str) -> Transition:
         """The failed child of a placement a kinematic screen ruled out (`lookahead`): the failure
         penalty, no time, no progress, never simulated."""
-        parts = {"progress": 0.0, "time": 0.0, "failure": -self.settings.failure_penalty}
+        parts = self.reward_parts(0.0, 0.0, True)
         record = StepRecord(kind, 0.0, parts, None)
         return Transition(action=action, reward=float(sum(parts.values())), state=state, terminal=True, success=False,
                           info={"record": record})

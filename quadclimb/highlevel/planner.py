@@ -15,6 +15,7 @@ in any world (`quadclimb.sim`), so the plan does not depend on the number of wor
 
 from __future__ import annotations
 
+import itertools
 import time
 from collections import Counter
 from collections.abc import Callable, Sequence
@@ -99,11 +100,11 @@ def run_expand_jobs(
 ) -> list[Transition]:
     """Every job's transitions, in job and action order, each worker with its own `MDPCache`.
     `progress(moves done)`. Jobs go out one at a time: each is seconds of simulation."""
-    sizes = [len(job.actions) for job in jobs]
+    moves_after = [0, *itertools.accumulate(len(job.actions) for job in jobs)]  # moves done after k jobs
 
     def count(jobs_done: int) -> None:
         if progress is not None:
-            progress(sum(sizes[:jobs_done]))
+            progress(moves_after[jobs_done])
 
     per_job = executor.map(run_expand_job, jobs, context=MDPCache, progress=count, chunksize=1)
     return [t for transitions in per_job for t in transitions]
@@ -193,7 +194,7 @@ class BeamExpander:
                     proposals.append(Proposal(action, known=known))
                     continue
                 omega, feet, cg, duration = predicted[j]
-                reward = s.progress_weight * float(cg[0] - state.cg[0]) - s.time_weight * duration
+                reward = sum(mdp.reward_parts(float(cg[0] - state.cg[0]), duration, False).values())
                 at_goal = climbed(feet, cg, omega[3:6], np.ones(4, dtype=bool), {}, mdp.cfg.goal_x, s.upright_limit_deg)
                 proposals.append(Proposal(action, reward if at_goal else reward + s.gamma * float(v[j])))
                 j += 1

@@ -328,9 +328,7 @@ class FootMove:
         """Whether the next control step belongs to the centering phase (`phases`), in which the
         goal plays no part: goal, vortex and surface terms are off, only the CG, orientation and
         constraint terms move the body over four planted feet."""
-        feet, _, cg, _ = self.fk
-        xi = float(support_margin(feet[self.support, :2], cg[:2]))  # the controller's own ξ
-        return active_terms(self.steps, xi, self.controller.phases.centering, self.controller.params).centering
+        return active_terms(self.steps, self.support_margin(), self.controller.phases.centering, self.controller.params).centering
 
     def fork(self, goal: np.ndarray) -> FootMove | None:
         """This move as it would stand had it been heading for `goal` from the start: for a move
