@@ -1,4 +1,4 @@
-"""Typed terrain configs: loading, validation, lookup of shipped obstacles, writing.
+"""Typed terrain configs: loading, validation, lookup of shipped obstacles (and noise levels), writing.
 
 A terrain file (`configs/obstacles/*.yaml`, format in DESIGN.md "Terrain files") is read with
 `schema.parse_yaml` (plain data only: no tags, no duplicate keys), validated once, and turned into
@@ -23,12 +23,13 @@ import numpy as np
 import yaml
 
 from quadclimb.artifacts import atomic_write_text
-from quadclimb.resources import obstacles_dir
+from quadclimb.resources import configs_dir, obstacles_dir
 from quadclimb.robot import NOMINAL_FOOT_X, NOMINAL_FOOT_Y, body_to_world_xy
 from quadclimb.schema import Checker, ConfigError, describe, join_key, parse_yaml
 from quadclimb.terrain import Box, Terrain
 
 OBSTACLES_DIR = obstacles_dir()
+NOISE_DIR = configs_dir() / "noise"  # the shipped noise levels (`scenarios.load_noise_level`)
 GROUND_TOLERANCE = 1e-9  # m: a box bottom this far below z = 0 still counts as on the ground
 
 _TOP_KEYS = ("name", "description", "start", "goal", "friction", "boxes")
@@ -335,20 +336,38 @@ def resolve_obstacle(arg: str | os.PathLike) -> Path:
     `<repo>/configs/obstacles/` (independent of the working directory). Returns an absolute path.
     Raises ConfigError naming `arg` and listing the shipped names if neither matches.
     """
+    return resolve_shipped_file(arg, OBSTACLES_DIR, "obstacle", "terrain file", "shipped obstacle name")
+
+
+def shipped_noise_levels() -> list[Path]:
+    """The noise level files shipped in `<repo>/configs/noise/`, sorted by name."""
+    return sorted(NOISE_DIR.glob("*.yaml"))
+
+
+def resolve_noise_level(arg: str | os.PathLike) -> Path:
+    """Turn a noise level argument (`mild`, `mild.yaml` or a file path) into a noise level file
+    path, the way `resolve_obstacle` does for terrains, looking names up in `<repo>/configs/noise/`.
+    Raises ConfigError naming `arg` (key `noise`) and listing the shipped levels if neither matches."""
+    return resolve_shipped_file(arg, NOISE_DIR, "noise", "noise level file", "shipped noise level name")
+
+
+def resolve_shipped_file(
+    arg: str | os.PathLike, directory: Path, key: str, file_what: str, name_what: str
+) -> Path:
+    """`arg` as an absolute file path: an existing file as given, else a bare name (with or
+    without `.yaml`) of a file in `directory`. Raises ConfigError(arg, key, ...) naming what was
+    expected (`file_what` or `name_what`) and listing the names in `directory` when neither fits."""
     text = str(arg)
     given = Path(text).expanduser()
     if given.is_file():
         return given.resolve()
     if given.is_dir():
-        expected = "a terrain file or a shipped obstacle name, got a directory"
-        raise ConfigError(text, "obstacle", expected)
+        raise ConfigError(text, key, f"a {file_what} or a {name_what}, got a directory")
     name = text[: -len(".yaml")] if text.endswith(".yaml") else text
-    # Only bare names are looked up, so "../x" never escapes the obstacles directory.
+    # Only bare names are looked up, so "../x" never escapes the directory.
     if name and "/" not in name and os.sep not in name and name not in (".", ".."):
-        candidate = OBSTACLES_DIR / f"{name}.yaml"
+        candidate = directory / f"{name}.yaml"
         if candidate.is_file():
             return candidate.resolve()
-    names = ", ".join(p.stem for p in shipped_obstacles()) or "none found"
-    raise ConfigError(
-        text, "obstacle", f"an existing terrain file or a shipped obstacle name (one of: {names})"
-    )
+    names = ", ".join(p.stem for p in sorted(directory.glob("*.yaml"))) or "none found"
+    raise ConfigError(text, key, f"an existing {file_what} or a {name_what} (one of: {names})")

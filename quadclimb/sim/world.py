@@ -113,6 +113,8 @@ class World:
         for bid in self.terrain_bodies:
             pybullet.changeDynamics(bid, -1, frictionAnchor=1, physicsClientId=c)
         self._base_mass, self._base_inertia = self._dynamics(-1)
+        # As built from the URDF: every mass scale is relative to these, so scales never compound.
+        self._built_link_dynamics = [self._dynamics(link) for link in (-1, *self._link_ids)]
         self._friction = {"foot": None, "links": None, "terrain": None}
         self.set_friction(foot=s.foot_friction, links=s.link_friction, terrain=cfg.friction)
 
@@ -483,8 +485,9 @@ class World:
     # ----------------------------------------------------------------------------------------
     # Scenario parameters (PEGASUS noise is drawn by the caller, applied here)
     @property
-    def friction(self) -> dict[str, float]:
-        """Current lateral friction coefficients: {'foot', 'links', 'terrain'}."""
+    def friction(self) -> dict[str, float | None]:
+        """Current lateral friction coefficients: {'foot', 'links', 'terrain'} ('foot' is None
+        while `set_foot_frictions` has given the feet different values: see `foot_frictions`)."""
         return dict(self._friction)
 
     def set_friction(
@@ -529,6 +532,64 @@ class World:
             localInertiaDiagonal=(self._base_inertia * scale).tolist(),
             physicsClientId=self.client,
         )
+
+    @property
+    def foot_frictions(self) -> np.ndarray:
+        """(4,) lateral friction coefficients of the feet LF, RF, LR, RR, as PyBullet holds them."""
+        c, rid = self.client, self.robot_id
+        return np.array([pybullet.getDynamicsInfo(rid, fid, physicsClientId=c)[1] for fid in self._foot_ids])
+
+    def set_foot_frictions(self, coefficients: Sequence[float]) -> None:
+        """Give each foot (LF, RF, LR, RR) its own lateral friction coefficient. Bullet multiplies
+        the two surfaces' coefficients of a contact pair, so a foot's coefficient sets every pair
+        that foot makes with the terrain, and no other pair. `friction['foot']` then reads that
+        value when all four are equal and None when they differ. Not part of a snapshot."""
+        values = [float(v) for v in coefficients]
+        if len(values) != len(self._foot_ids) or not all(math.isfinite(v) and v > 0 for v in values):
+            raise ValueError(f"foot frictions must be 4 positive finite numbers, got {coefficients!r}")
+        for fid, value in zip(self._foot_ids, values):
+            pybullet.changeDynamics(self.robot_id, fid, lateralFriction=value, physicsClientId=self.client)
+        self._friction["foot"] = values[0] if len(set(values)) == 1 else None
+
+    @property
+    def link_masses(self) -> np.ndarray:
+        """(17,) kg, the current masses of the body and then every leg link (`robot.link_names`
+        order: per leg coxa, femur, tibia, foot), as PyBullet holds them."""
+        return np.array([self._dynamics(link)[0] for link in (-1, *self._link_ids)])
+
+    def set_link_mass_scales(self, scales: Sequence[float]) -> None:
+        """Make each link's mass and inertia (body, then `robot.link_names` order; 17 numbers) its
+        URDF value times its scale: a heavier or lighter link with the same mass distribution.
+        Scales are relative to the URDF, so setting them twice does not compound. The kinematic
+        model's CG keeps the URDF masses: this is model error on purpose. Not part of a snapshot."""
+        values = [float(v) for v in scales]
+        links = (-1, *self._link_ids)
+        if len(values) != len(links) or not all(math.isfinite(v) and v > 0 for v in values):
+            raise ValueError(f"link mass scales must be {len(links)} positive finite numbers, got {scales!r}")
+        for link, (mass, inertia), scale in zip(links, self._built_link_dynamics, values):
+            pybullet.changeDynamics(
+                self.robot_id,
+                link,
+                mass=mass * scale,
+                localInertiaDiagonal=(inertia * scale).tolist(),
+                physicsClientId=self.client,
+            )
+
+    @property
+    def servo_forces(self) -> np.ndarray:
+        """(12,) N m, each servo's torque cap as sent with every target (a copy)."""
+        return np.array(self._forces)
+
+    def set_servo_forces(self, forces_nm: Sequence[float]) -> None:
+        """Give each servo (`robot.joint_names` order) its own torque cap in N m, in place of
+        `settings.servo_force` (a weaker servo, a sagging battery), and re-send the current
+        targets so the cap holds from the next sim step. Kept by `restore` and the resets, which
+        re-send targets with it. Not part of a snapshot."""
+        values = [float(v) for v in forces_nm]
+        if len(values) != N_JOINTS or not all(math.isfinite(v) and v > 0 for v in values):
+            raise ValueError(f"servo forces must be {N_JOINTS} positive finite numbers of N m, got {forces_nm!r}")
+        self._forces = values
+        self.set_targets(self._targets)
 
     # ----------------------------------------------------------------------------------------
     # Rendering (TinyRenderer: CPU, headless)
