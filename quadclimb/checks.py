@@ -44,7 +44,7 @@ def _check_terrain(path: Path) -> str:
 
 def _check_lowlevel_params(path: Path) -> str:
     params = load_params(path)
-    return f"low-level controller parameters (20, pitch_weight {params.pitch_weight:g})"
+    return f"low-level controller parameters (20, pitch_weight {params.pitch_weight:g}, surface distance {params.surface_distance})"
 
 
 def _check_tasks(path: Path) -> str:

@@ -40,6 +40,7 @@ from quadclimb.cli_options import (
     ParamsOption,
     QuietOption,
     RayAddressOption,
+    SurfaceDistanceOption,
     WorkersOption,
 )
 from quadclimb.experiments.report import write_report
@@ -228,6 +229,7 @@ def train_lowlevel(
     pitch_weight: Annotated[
         Optional[float], typer.Option(help="Override the initial file's pitch term (DESIGN.md deviation; 0 = paper).", min=0.0)
     ] = None,
+    surface_distance: SurfaceDistanceOption = None,
     quiet: QuietOption = False,
 ) -> None:
     """PEGASUS policy search over the 20 low-level parameters (paper section III-A).
@@ -255,6 +257,7 @@ def train_lowlevel(
                 settings,
                 resume,
                 pitch_weight,
+                None if surface_distance is None else surface_distance.value,
                 on_iteration,
                 executor=executor,
                 command=_command_line(ctx, executor),
@@ -275,6 +278,7 @@ def eval_lowlevel(
     backend: BackendOption = Backend.local,
     ray_address: RayAddressOption = None,
     pitch_weight: Annotated[Optional[float], typer.Option(help="Override the file's pitch term.", min=0.0)] = None,
+    surface_distance: SurfaceDistanceOption = None,
     min_success: Annotated[float, typer.Option(help="Exit 1 when the fraction of moves reached is below this.", min=0.0, max=1.0)] = 0.0,
     quiet: QuietOption = False,
 ) -> None:
@@ -282,12 +286,16 @@ def eval_lowlevel(
     chosen = params or _default_params()
     with interruptible("nothing to keep (eval-lowlevel writes no file); rerun it"), bad_input_exits():
         task_list = load_tasks(tasks)
-        controller_params = load_params(chosen).with_pitch_weight(pitch_weight)
+        controller_params = (
+            load_params(chosen)
+            .with_pitch_weight(pitch_weight)
+            .with_surface_distance(None if surface_distance is None else surface_distance.value)
+        )
         with progress_bars(quiet) as bars, _executor(ctx, workers, backend, ray_address) as executor:
             rollouts = bars.add("rollouts", total=len(task_list) * scenarios)
             summary = evaluate_params(controller_params, task_list, scenarios, seed, executor, progress=rollouts)
     typer.echo(
-        f"params {chosen} (pitch_weight {controller_params.pitch_weight:g}) on {tasks}: {summary.tasks} tasks x {summary.scenarios} scenarios"
+        f"params {chosen} (pitch_weight {controller_params.pitch_weight:g}, surface distance {controller_params.surface_distance}) on {tasks}: {summary.tasks} tasks x {summary.scenarios} scenarios"
     )
     typer.echo(f"reached {100 * summary.success_rate:.1f}%  mean reward {summary.mean_reward:.3f}  {summary.by_status}")
     for task, scenario, status in summary.failures:

@@ -69,6 +69,24 @@ class Backend(str, Enum):
     ray = "ray"
 
 
+class SurfaceDistance(str, Enum):
+    """`--surface-distance`: `ControllerParams.surface_distance` (quadclimb.lowlevel.params)."""
+
+    clamped = "clamped"
+    signed = "signed"
+
+
+SurfaceDistanceOption = Annotated[
+    Optional[SurfaceDistance],
+    typer.Option(
+        "--surface-distance",
+        case_sensitive=False,
+        help="Override the file's surface potential distance: clamped (gap clamped at 0, the first "
+        "controllers) or signed (smooth at lift-off).",
+    ),
+]
+
+
 BackendOption = Annotated[
     Backend,
     typer.Option(

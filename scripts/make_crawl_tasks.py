@@ -25,7 +25,7 @@ import numpy as np
 import yaml
 
 from quadclimb.config import load_terrain
-from quadclimb.highlevel.mdp import FootstepMDP
+from quadclimb.highlevel.mdp import FootstepMDP, PlannerSettings
 from quadclimb.lowlevel.params import ControllerParams
 from quadclimb.resources import data_root
 from quadclimb.robot import LEG_NAMES
@@ -33,13 +33,13 @@ from quadclimb.robot import LEG_NAMES
 
 def crawl_tasks(plan_dir: Path, obstacle_ref: str) -> list[dict]:
     plan = json.loads((plan_dir / "plan.json").read_text())
-    values = dict(plan["params"])
-    pitch_weight = float(values.pop("pitch_weight"))
-    params = ControllerParams.from_dict(values, plan_dir / "plan.json", pitch_weight=pitch_weight)
+    params = ControllerParams.from_record(plan["params"], plan_dir / "plan.json")
     # Plans record shipped obstacles relative to the data root (resources.repo_relative); joining
     # leaves an absolute path as it is.
     terrain = load_terrain(data_root() / plan["obstacle"]["path"])
-    mdp = FootstepMDP(terrain, params)
+    # The plan's own settings (older plans load as the exhaustive planner), so the states are the
+    # planner's whatever the defaults are today.
+    mdp = FootstepMDP(terrain, params, PlannerSettings.from_dict(plan["settings"]))
     tasks = []
     try:
         state = mdp.root()

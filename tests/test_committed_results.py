@@ -43,9 +43,7 @@ def resimulate(plan_dir: Path) -> None:
     """Run the plan's footsteps again and compare everything recorded."""
     document = read_data_file(plan_dir / "plan.json")
     settings = planner_settings(document["settings"])
-    recorded_params = dict(document["params"])
-    pitch_weight = recorded_params.pop("pitch_weight")
-    params = ControllerParams.from_dict(recorded_params, plan_dir / "plan.json", pitch_weight=pitch_weight)
+    params = ControllerParams.from_record(document["params"], plan_dir / "plan.json")
     has_trajectory = (plan_dir / "trajectory.npz").is_file()
     if has_trajectory:
         plan = load_plan(plan_dir / "plan.json")

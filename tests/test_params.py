@@ -29,7 +29,7 @@ PROV = {"command": "quadclimb search --seed 7", "seed": 7, "configs": {"tasks": 
 def test_names_order_and_dataclass_fields_agree():
     assert PARAM_NAMES == tuple(f"rho{i}" for i in range(1, 17)) + ("lambda1", "lambda2", "tau1", "tau2")
     names = [f.name for f in dataclasses.fields(ControllerParams)]
-    assert names == [*PARAM_NAMES, "pitch_weight"]
+    assert names == [*PARAM_NAMES, "pitch_weight", "surface_distance"]
 
 
 def test_default_initial_is_designs_workable_start():
@@ -157,6 +157,24 @@ def _write(tmp_path, doc) -> str:
     return str(path)
 
 
+def test_surface_distance_is_written_only_when_signed_and_read_back(tmp_path):
+    # A clamped file has no key (files made before the option read and hash as they did); a
+    # signed one says so, and survives the plan record's round trip.
+    clamped = save_params(DEFAULT_INITIAL, tmp_path / "clamped.yaml", PROV)
+    assert "surface_distance" not in yaml.safe_load(clamped.read_text())
+    signed = dataclasses.replace(DEFAULT_INITIAL, surface_distance="signed")
+    path = save_params(signed, tmp_path / "signed.yaml", PROV)
+    assert yaml.safe_load(path.read_text())["surface_distance"] == "signed"
+    assert load_params(path) == signed
+    assert ControllerParams.from_record(signed.to_record(), "plan.json") == signed
+    old_record = {k: v for k, v in signed.to_record().items() if k != "surface_distance"}
+    assert ControllerParams.from_record(old_record, "plan.json").surface_distance == "clamped"
+    assert DEFAULT_INITIAL.with_vector(signed.to_vector()) == DEFAULT_INITIAL
+    assert signed.with_vector(DEFAULT_INITIAL.to_vector()) == signed
+    with pytest.raises(ValueError, match="surface_distance"):
+        dataclasses.replace(DEFAULT_INITIAL, surface_distance="smooth")
+
+
 def test_load_rejects_bad_files(tmp_path):
     good = {
         "schema_version": 1,
@@ -177,6 +195,9 @@ def test_load_rejects_bad_files(tmp_path):
         load_params(path)
     path = _write(tmp_path, {k: v for k, v in good.items() if k != "pitch_weight"})
     with pytest.raises(ConfigError, match=r"p\.yaml: pitch_weight: expected a number >= 0"):
+        load_params(path)
+    path = _write(tmp_path, good | {"surface_distance": "smooth"})
+    with pytest.raises(ConfigError, match=r"p\.yaml: surface_distance: expected one of clamped, signed"):
         load_params(path)
     path = _write(tmp_path, {k: v for k, v in good.items() if k != "params"})
     with pytest.raises(ConfigError, match=r"p\.yaml: params: expected a mapping"):

@@ -52,9 +52,9 @@ def test_scenarios_are_frozen_by_their_seed():
 def test_coordinates_round_trip_within_bounds():
     coords = Coordinates()
     x = coords.to_search(DEFAULT_INITIAL)
-    back = coords.to_params(x, DEFAULT_INITIAL.pitch_weight)
+    back = coords.to_params(x, DEFAULT_INITIAL)
     assert np.allclose(back.to_vector(), np.clip(DEFAULT_INITIAL.to_vector(), coords.lower, coords.upper))
-    far = coords.to_params(x + 100.0, 0.0).to_vector()
+    far = coords.to_params(x + 100.0, DEFAULT_INITIAL).to_vector()
     assert np.all(far <= coords.upper + 1e-12)
 
 

@@ -134,6 +134,34 @@ def test_surface_potential_in_contact_has_no_distance_gradient():
     assert np.all(np.isfinite(grad0))
 
 
+def test_signed_surface_distance_pushes_smoothly_through_lift_off():
+    # A foot centre rising through the ground contact (radius 10 mm, centre from 1e-5 m inside to
+    # 1e-5 m clear): the clamped gap pushes 0 then jumps to rho5 rho6 fade; the signed one changes
+    # by about rho6 * 2e-5 relative (0.3 %).
+    p, signed = with_(rho7=100.0), with_(rho7=100.0, surface_distance="signed")
+    ug = np.array([0.05, 0.0, 0.0])
+
+    def push_z(params, centre_z):
+        u = np.array([0.0, 0.0, centre_z])
+        return -surface_potential(u, ug, np.array([[0.0, 0.0, 0.0]]), 0.01, params)[1][2]  # -dU/dz
+
+    inside, clear = 0.01 - 1e-5, 0.01 + 1e-5
+    fade = 1.0 - math.exp(-100.0 * (0.05**2 + 0.01**2))
+    distance_push = p.rho6 * p.rho5 * fade  # magnitude of the -d(rho5 exp(-rho6 d))/dz part
+    jump_clamped = push_z(p, clear) - push_z(p, inside)
+    jump_signed = push_z(signed, clear) - push_z(signed, inside)
+    assert jump_clamped == pytest.approx(distance_push, rel=1e-2)
+    assert abs(jump_signed) < 0.01 * distance_push
+    assert push_z(signed, inside) > push_z(p, inside) + 0.9 * distance_push  # resting: already pushed up
+    # Clear of the surface the two agree exactly.
+    assert push_z(signed, 0.02) == push_z(p, 0.02)
+    np.testing.assert_allclose(
+        central_diff(lambda z: surface_potential(np.array([0.0, 0.0, z[0]]), ug, np.array([[0.0, 0.0, 0.0]]), 0.01, signed)[0],
+                     np.array([inside]), h=1e-8),
+        [-push_z(signed, inside)], rtol=1e-5,
+    )
+
+
 def test_surface_gradient_matches_finite_differences_with_moving_nearest_points():
     """The analytic gradient holds the nearest points fixed; finite differences recompute them
     as the foot moves, so this also checks that the distance gradient needs no dp/du term."""

@@ -136,7 +136,7 @@ class SuiteRun:
         inputs: dict[str, Any] = {
             "terrain_sha256": sha256_file(self.terrain_path(spec)),
             "method": _method_dict(method),
-            "params": {**self.params.to_dict(), "pitch_weight": self.params.pitch_weight},
+            "params": self.params.to_record(),
             "planner_settings": json.loads(json.dumps(asdict(self.settings))),
             "replay_noise_seeds": self.suite.replay_noise_seeds,
             "package_version": __version__,

@@ -460,7 +460,7 @@ def write_plan(
         "trajectory": trajectory.name,
         "trajectory_sha256": sha256_file(trajectory),
         "settings": dataclasses.asdict(result.settings),
-        "params": {**params.to_dict(), "pitch_weight": params.pitch_weight},
+        "params": params.to_record(),
     }
     atomic_write_text(out_dir / "summary.md", summary_markdown(payload))
     return write_artifact(out_dir / "plan.json", PLAN_KIND, payload, prov)

@@ -51,6 +51,7 @@ class ExpandJob:
     obstacle: Path
     params: tuple[float, ...]
     pitch_weight: float
+    surface_distance: str
     settings: PlannerSettings
     state: PlanState
     actions: tuple[FootAction, ...]
@@ -61,7 +62,8 @@ class ExpandJob:
         if mdp.cfg.path is None:
             raise ValueError("the terrain must come from a file (workers load it by path)")
         params = tuple(float(v) for v in mdp.params.to_vector())
-        return cls(mdp.cfg.path, params, float(mdp.params.pitch_weight), mdp.settings, state, actions)
+        options = mdp.params
+        return cls(mdp.cfg.path, params, float(options.pitch_weight), options.surface_distance, mdp.settings, state, actions)
 
     @property
     def action(self) -> FootAction:
@@ -78,9 +80,11 @@ class MDPCache:
         self._mdps: dict[tuple, FootstepMDP] = {}
 
     def get(self, job: ExpandJob) -> FootstepMDP:
-        key = (str(job.obstacle), job.params, job.pitch_weight, job.settings)
+        key = (str(job.obstacle), job.params, job.pitch_weight, job.surface_distance, job.settings)
         if key not in self._mdps:
-            controller = ControllerParams.from_vector(np.asarray(job.params), pitch_weight=job.pitch_weight)
+            controller = ControllerParams.from_vector(
+                np.asarray(job.params), pitch_weight=job.pitch_weight, surface_distance=job.surface_distance
+            )
             self._mdps[key] = FootstepMDP(load_terrain(job.obstacle), controller, job.settings)
         return self._mdps[key]
 

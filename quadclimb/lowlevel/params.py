@@ -1,8 +1,9 @@
 """The 20 parameters of the single-foot controller (paper section III-A and appendix).
 
 `ControllerParams` holds rho1..rho16, lambda1, lambda2, tau1, tau2 (the searched parameters, in
-`PARAM_NAMES` order) and one option that is not searched, `pitch_weight` (DESIGN.md: a deviation
-from the paper that adds rho(1 - cos psi2) to the orientation potential; 0.0 is the paper).
+`PARAM_NAMES` order) and two options that are not searched: `pitch_weight` (DESIGN.md: a deviation
+from the paper that adds rho(1 - cos psi2) to the orientation potential; 0.0 is the paper) and
+`surface_distance` (whether the surface potential's gap is clamped at 0, see the field).
 
 Potential values are in "potential units" U. They have no physical meaning of their own: the
 controller changes the servo targets by eta times the projected negative gradient, so a gradient
@@ -16,6 +17,7 @@ kind: lowlevel_params
 provenance: {command: ..., seed: ..., package_version: ..., configs: {...}}
 params: {rho1: 30.0, ..., tau2: 300}
 pitch_weight: 0.0
+surface_distance: signed   # optional; absent = clamped (files made before the option)
 ```
 """
 
@@ -43,6 +45,7 @@ PARAM_NAMES: tuple[str, ...] = (
 )
 N_PARAMS = len(PARAM_NAMES)  # 20
 INT_PARAMS = frozenset({"tau1", "tau2"})
+SURFACE_DISTANCES = ("clamped", "signed")  # ControllerParams.surface_distance
 
 
 @dataclass(frozen=True, slots=True)
@@ -105,12 +108,22 @@ class ControllerParams:
     """NOT a searched parameter; deviation from the paper (DESIGN.md), U: adds
     pitch_weight (1 - cos psi2) to the orientation potential. Counters the nose-up tilt the CG
     potential causes. 0.0 is the paper's controller."""
+    surface_distance: str = "clamped"
+    """NOT a searched parameter: the distance d_k in the surface potential's exp(-rho6 d_k).
+    "clamped": the gap from the foot's surface clamped at 0, as the first trained controllers
+    used; a foot resting on the ground (its centre ~1e-5 m inside) feels no push, then the full
+    rho5 rho6 once it clears. "signed": the same gap unclamped (negative inside), so the push
+    changes smoothly at lift-off (issue 11)."""
 
     def __post_init__(self) -> None:
         for name in (*PARAM_NAMES, "pitch_weight"):
             problem = _problem(name, getattr(self, name))
             if problem is not None:
                 raise ValueError(f"ControllerParams.{name}: expected {problem}, got {getattr(self, name)!r}")
+        if self.surface_distance not in SURFACE_DISTANCES:
+            raise ValueError(
+                f"ControllerParams.surface_distance: expected one of {', '.join(SURFACE_DISTANCES)}, got {self.surface_distance!r}"
+            )
         if self.tau1 > self.tau2:
             raise ValueError(f"ControllerParams.tau1: expected tau1 <= tau2 ({self.tau2}), got {self.tau1}")
 
@@ -119,12 +132,26 @@ class ControllerParams:
         overrides a file's."""
         return self if pitch_weight is None else replace(self, pitch_weight=float(pitch_weight))
 
+    def with_surface_distance(self, surface_distance: str | None) -> ControllerParams:
+        """These parameters with another surface distance (None: unchanged), as
+        `--surface-distance` overrides a file's."""
+        return self if surface_distance is None else replace(self, surface_distance=surface_distance)
+
+    def with_vector(self, v: np.ndarray) -> ControllerParams:
+        """Another 20-vector (`from_vector`) under these options (pitch term, surface distance):
+        what policy search and the workers rebuild from a vector."""
+        return ControllerParams.from_vector(v, pitch_weight=self.pitch_weight, surface_distance=self.surface_distance)
+
+    def options(self) -> dict[str, float | str]:
+        """The settings that are not searched, by name, as files and plans record them."""
+        return {"pitch_weight": self.pitch_weight, "surface_distance": self.surface_distance}
+
     def to_vector(self) -> np.ndarray:
         """The 20 searched parameters as floats, in PARAM_NAMES order (pitch_weight excluded)."""
         return np.array([float(getattr(self, n)) for n in PARAM_NAMES])
 
     @classmethod
-    def from_vector(cls, v: np.ndarray, pitch_weight: float = 0.0) -> ControllerParams:
+    def from_vector(cls, v: np.ndarray, pitch_weight: float = 0.0, surface_distance: str = "clamped") -> ControllerParams:
         """Inverse of `to_vector`. tau1 and tau2 are rounded to the nearest integer (a search moves
         them continuously). Raises ValueError on a wrong shape, non-finite or negative entry, or
         tau1 > tau2 after rounding; clip to `lower_bounds()/upper_bounds()` first to avoid that."""
@@ -137,11 +164,27 @@ class ControllerParams:
         values: dict[str, Any] = dict(zip(PARAM_NAMES, v.tolist()))
         for name in INT_PARAMS:
             values[name] = int(round(values[name]))
-        return cls(**values, pitch_weight=float(pitch_weight))
+        return cls(**values, pitch_weight=float(pitch_weight), surface_distance=surface_distance)
 
     def to_dict(self) -> dict[str, float | int]:
         """The 20 searched parameters by name (the `params:` block of the YAML file)."""
         return {n: getattr(self, n) for n in PARAM_NAMES}
+
+    def to_record(self) -> dict[str, float | int | str]:
+        """The 20 parameters and the options in one mapping, as plans and suite cells record the
+        controller they ran (`from_record` reads it back)."""
+        return {**self.to_dict(), **self.options()}
+
+    @classmethod
+    def from_record(cls, record: Mapping[str, Any], source: str | Path) -> ControllerParams:
+        """Inverse of `to_record`; a record without `surface_distance` (plans made before the
+        option) is "clamped"."""
+        values = dict(record)
+        pitch_weight = values.pop("pitch_weight", None)
+        if pitch_weight is None:
+            raise ConfigError(source, "params.pitch_weight", "a number >= 0 (the controller's pitch term)")
+        surface_distance = values.pop("surface_distance", "clamped")
+        return cls.from_dict(values, source, pitch_weight=pitch_weight, surface_distance=surface_distance)
 
     @classmethod
     def from_dict(
@@ -150,6 +193,7 @@ class ControllerParams:
         source: str | Path,
         pitch_weight: float = 0.0,
         key_prefix: str = "params",
+        surface_distance: Any = "clamped",
     ) -> ControllerParams:
         """Build from a mapping of exactly the 20 names, as read from a file `source`.
 
@@ -177,7 +221,9 @@ class ControllerParams:
         problem = _problem("pitch_weight", pitch_weight)
         if problem is not None:
             raise ConfigError(source, "pitch_weight", f"{problem}, got {pitch_weight!r}")
-        return cls(**values, pitch_weight=float(pitch_weight))
+        if surface_distance not in SURFACE_DISTANCES:
+            raise ConfigError(source, "surface_distance", f"one of {', '.join(SURFACE_DISTANCES)}, got {surface_distance!r}")
+        return cls(**values, pitch_weight=float(pitch_weight), surface_distance=surface_distance)
 
 
 def _problem(name: str, value: Any) -> str | None:
@@ -253,8 +299,15 @@ def save_params(params: ControllerParams, path: str | Path, provenance: Mapping[
     """
     prov = dict(provenance)
     prov.setdefault("package_version", __version__)
-    payload = {"params": params.to_dict(), "pitch_weight": float(params.pitch_weight)}
+    payload: dict[str, Any] = {"params": params.to_dict(), "pitch_weight": float(params.pitch_weight)}
+    if params.surface_distance != "clamped":
+        # Written only when not the default, so files made before the option read and hash as
+        # they did.
+        payload["surface_distance"] = params.surface_distance
     return write_artifact(path, ARTIFACT_KIND, payload, prov)
+
+
+_FILE_KEYS = ("schema_version", "kind", "provenance", "params", "pitch_weight", "surface_distance")
 
 
 def read_params_artifact(path: str | Path) -> tuple[ControllerParams, dict[str, Any]]:
@@ -266,15 +319,20 @@ def read_params_artifact(path: str | Path) -> tuple[ControllerParams, dict[str, 
     """
     document = read_artifact(path, ARTIFACT_KIND)
     for key in document:
-        if key not in ("schema_version", "kind", "provenance", "params", "pitch_weight"):
-            raise ConfigError(path, key, "no such key (known: schema_version, kind, provenance, params, pitch_weight)")
+        if key not in _FILE_KEYS:
+            raise ConfigError(path, key, f"no such key (known: {', '.join(_FILE_KEYS)})")
     if "params" not in document:
         raise ConfigError(path, "params", f"a mapping of the {N_PARAMS} parameters")
     if "pitch_weight" not in document:
         # Required although 0.0 is the paper: results are reported with and without the pitch
         # term, so a file must say which controller it is.
         raise ConfigError(path, "pitch_weight", "a number >= 0 (0.0 = the paper's orientation potential)")
-    params = ControllerParams.from_dict(document["params"], path, pitch_weight=document["pitch_weight"])
+    params = ControllerParams.from_dict(
+        document["params"],
+        path,
+        pitch_weight=document["pitch_weight"],
+        surface_distance=document.get("surface_distance", "clamped"),  # absent: files before the option
+    )
     return params, document["provenance"]
 
 
@@ -289,6 +347,7 @@ __all__ = [
     "INT_PARAMS",
     "N_PARAMS",
     "PARAM_NAMES",
+    "SURFACE_DISTANCES",
     "ControllerParams",
     "load_params",
     "log_scale_mask",

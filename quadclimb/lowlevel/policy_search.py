@@ -79,10 +79,11 @@ class Coordinates:
         v = np.clip(params.to_vector(), self.lower, self.upper)
         return np.where(self.log, np.log(np.maximum(v, 1e-12)), v)
 
-    def to_params(self, x: np.ndarray, pitch_weight: float) -> ControllerParams:
+    def to_params(self, x: np.ndarray, options: ControllerParams) -> ControllerParams:
+        """The parameters at search point `x`, with the unsearched options of `options`."""
         v = np.where(self.log, np.exp(x), x)
         v = np.clip(v, self.lower, self.upper)
-        return ControllerParams.from_vector(v, pitch_weight=pitch_weight)
+        return options.with_vector(v)
 
     def initial_steps(self, settings: SearchSettings) -> np.ndarray:
         linear = settings.initial_linear_step * (self.upper - self.lower)
@@ -119,7 +120,6 @@ def hill_climb(
         return None if on_rollouts is None else (lambda done: on_rollouts(done, total))
 
     coords = Coordinates()
-    pitch_weight = initial.pitch_weight
     if state is None:
         start = time.perf_counter()
         results = evaluate(initial, tasks, scenarios, executor, batch_progress(len(tasks) * len(scenarios)))
@@ -150,7 +150,7 @@ def hill_climb(
                 if not np.array_equal(cand, x):
                     candidates.append((int(j), sign, cand))
         items = [
-            Rollout(tuple(coords.to_params(c, pitch_weight).to_vector()), pitch_weight, t, s)
+            Rollout.of(coords.to_params(c, initial), t, s)
             for _, _, c in candidates
             for t in tasks
             for s in scenarios

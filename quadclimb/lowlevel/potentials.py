@@ -65,6 +65,7 @@ class ObstacleGeometry(NamedTuple):
     rows: list[list[float]]  # the same offsets as floats, [dx, dy, dz] per obstacle
     centre: list[float]  # K+1 floats, m, ||u - p_k|| from the foot centre
     gap: list[float]  # K+1 floats, m, d_k = max(||u - p_k|| - foot_radius, 0) from the foot surface
+    signed_gap: list[float]  # K+1 floats, m, ||u - p_k|| - foot_radius (negative when pressed in)
 
 
 def obstacle_geometry(u: np.ndarray, nearest: np.ndarray, foot_radius: float) -> ObstacleGeometry:
@@ -78,7 +79,8 @@ def obstacle_geometry(u: np.ndarray, nearest: np.ndarray, foot_radius: float) ->
     rows = diff.tolist()
     # (dx² + dy²) + dz²: the order in which numpy reduces a row of three.
     centre = [math.sqrt(dx * dx + dy * dy + dz * dz) for dx, dy, dz in rows]
-    return ObstacleGeometry(diff, rows, centre, [max(c - foot_radius, 0.0) for c in centre])
+    signed = [c - foot_radius for c in centre]
+    return ObstacleGeometry(diff, rows, centre, [max(d, 0.0) for d in signed], signed)
 
 
 def surface_potential(
@@ -95,8 +97,10 @@ def surface_potential(
     `foot_radius` (m): d_k is the gap from the foot's surface, max(||u - p_k|| - radius, 0).
     `geometry`: `obstacle_geometry(u, nearest, foot_radius)` if already computed (then `nearest`
     and `foot_radius` are not used).
-    Returns (U^s, dU^s/du (3,) in U/m), with dd_k/du = (u - p_k)/||u - p_k|| where the foot is clear
-    of obstacle k and 0 where it touches or is inside it (d_k is clamped at 0 there).
+    Returns (U^s, dU^s/du (3,) in U/m), with dd_k/du = (u - p_k)/||u - p_k||. With
+    `params.surface_distance` "clamped" that holds where the foot is clear of obstacle k, and the
+    gradient is 0 where it touches or is inside it (d_k is clamped at 0 there); with "signed", d_k
+    is ||u - p_k|| - radius unclamped and the gradient holds wherever the centre is outside the box.
     This is the exact gradient of the distance to a convex box (or the ground plane) from a point
     outside it, so the nearest points need no derivative of their own.
     """
@@ -117,14 +121,22 @@ def surface_potential_floats(
     fade_exp = math.exp(-params.rho7 * (dx * dx + dy * dy + dz * dz))
     fade = 1.0 - fade_exp
 
-    diff, _, centre, gap = geometry
+    diff, centre = geometry.diff, geometry.centre
+    if params.surface_distance == "signed":
+        # Unclamped, the push is continuous through contact; only a foot centre inside a box
+        # (centre 0: no direction) gets none.
+        distances = geometry.signed_gap
+        active = [c > 0.0 for c in centre]
+    else:
+        distances = geometry.gap
+        active = [d > 0.0 for d in distances]
     # numpy's exp (not math.exp, which rounds differently); rho5 is applied to the sums.
-    decay = np.exp([-params.rho6 * d for d in gap]).tolist()
+    decay = np.exp([-params.rho6 * d for d in distances]).tolist()
     total = params.rho5 * sum(decay)  # builtin sum of K+1 floats: 4x cheaper than .sum()
-    # d/du of rho5 exp(-rho6 d_k) = -rho6 rho5 decay_k (u - p_k)/||u - p_k||, only where d_k > 0.
-    # Where the foot is clear, centre > foot_radius >= 0; the 1e-300 only keeps the rows that
-    # (gap > 0) zeroes from dividing by 0, and is below rounding for every other row.
-    weights = [(1.0 if d > 0.0 else 0.0) * e / (c + 1e-300) for d, e, c in zip(gap, decay, centre)]
+    # d/du of rho5 exp(-rho6 d_k) = -rho6 rho5 decay_k (u - p_k)/||u - p_k||, only where active.
+    # Where active, centre > 0; the 1e-300 only keeps the inactive rows from dividing by 0, and
+    # is below rounding for every other row.
+    weights = [(1.0 if a else 0.0) * e / (c + 1e-300) for a, e, c in zip(active, decay, centre)]
     wx, wy, wz = (np.array(weights) @ diff).tolist()
     a = 2.0 * params.rho7 * fade_exp * total
     b = -params.rho6 * params.rho5 * fade

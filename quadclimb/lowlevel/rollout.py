@@ -121,8 +121,13 @@ class Rollout:
 
     params: tuple[float, ...]  # the 20-vector
     pitch_weight: float
+    surface_distance: str
     task: FootTask
     scenario: Scenario
+
+    @classmethod
+    def of(cls, params: ControllerParams, task: FootTask, scenario: Scenario) -> Rollout:
+        return cls(tuple(params.to_vector()), params.pitch_weight, params.surface_distance, task, scenario)
 
 
 @dataclass(frozen=True)
@@ -137,7 +142,9 @@ class RolloutResult:
 
 def run_rollout(pool: WorldPool, rollout: Rollout) -> RolloutResult:
     """Run one single-foot move in this worker's pool. Module-level so workers can unpickle it."""
-    params = ControllerParams.from_vector(np.asarray(rollout.params), pitch_weight=rollout.pitch_weight)
+    params = ControllerParams.from_vector(
+        np.asarray(rollout.params), pitch_weight=rollout.pitch_weight, surface_distance=rollout.surface_distance
+    )
     outcome = run_task_move(pool, rollout.task, params, rollout.scenario)
     return RolloutResult(
         task=rollout.task.name,
@@ -165,7 +172,7 @@ def evaluate(
     progress: Callable[[int], None] | None = None,
 ) -> list[RolloutResult]:
     """Every (task, scenario) rollout of one parameter set, in task-major order."""
-    items = [Rollout(tuple(params.to_vector()), params.pitch_weight, t, s) for t in tasks for s in scenarios]
+    items = [Rollout.of(params, t, s) for t in tasks for s in scenarios]
     return run_rollouts(executor, items, progress)
 
 

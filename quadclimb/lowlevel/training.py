@@ -106,6 +106,8 @@ def training_fingerprint(
         "tasks_sha256": sha256_file(tasks_path),
         "initial": [float(v) for v in initial.to_vector()],
         "pitch_weight": float(initial.pitch_weight),
+        # Only when not the default, so checkpoints written before the option still resume.
+        **({"surface_distance": initial.surface_distance} if initial.surface_distance != "clamped" else {}),
         "scenarios": int(scenarios),
         "seed": int(seed),
         "settings": {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(settings).items()},
@@ -122,6 +124,7 @@ def train(
     settings: SearchSettings,
     resume: bool = False,
     pitch_weight: float | None = None,
+    surface_distance: str | None = None,
     on_iteration: Callable[[SearchState], None] | None = None,
     executor: Executor | None = None,
     command: str | None = None,
@@ -132,7 +135,7 @@ def train(
     `resume` continues from the checkpoint to exactly the result of an uninterrupted run. The
     final parameters are written to `out` only when the last iteration is done."""
     tasks = load_tasks(tasks_path)
-    initial = load_params(initial_path).with_pitch_weight(pitch_weight)
+    initial = load_params(initial_path).with_pitch_weight(pitch_weight).with_surface_distance(surface_distance)
     run = TrainingRun(Path(out))
     fingerprint = training_fingerprint(tasks_path, initial, scenarios, seed, settings)
     state = load_checkpoint(run.checkpoint, fingerprint) if resume else None
@@ -155,7 +158,7 @@ def train(
             executor.close()
     wall = time.perf_counter() - start
     save_learning_curve_png(state.history, run.curve_png)
-    final = coords.to_params(np.asarray(state.x), initial.pitch_weight)
+    final = coords.to_params(np.asarray(state.x), initial)
     prov = provenance(
         command=command,
         seed=seed,

@@ -58,7 +58,7 @@ def _vortex_weights(
     # Above the goal and close to it in x: the goal potential alone pulls the foot in.
     if (uz > gz and abs(to_goal_x) < params.rho16) or to_goal_x == 0.0:
         return None
-    diff, rows, _, gap = geometry
+    diff, rows, gap = geometry.diff, geometry.rows, geometry.gap
     # 1 / (1 + exp(rho14 (s_k - rho15))), without overflow for any distance.
     strength = [_expit(params.rho14 * (params.rho15 - d)) for d in gap]
     norm = np.hypot(diff[:, 0], diff[:, 2]).tolist()  # ||v_k|| (numpy's hypot: math.hypot rounds differently)
