@@ -168,3 +168,46 @@ def test_planner_settings_round_trip_through_a_plan_file():
     assert PlannerSettings.from_dict(old) == PlannerSettings.exhaustive(siblings_per_job=1)  # the planner before them
     with pytest.raises(TypeError, match="unknown"):
         PlannerSettings.from_dict({**old, "beam_temperature": 1.0})
+
+
+def test_planner_goal_line_is_a_margin_beyond_the_goal_and_old_plans_had_none(step_mdp):
+    root = step_mdp.root()
+    assert step_mdp.goal_line_x == pytest.approx(step_mdp.cfg.goal_x + 0.02)
+    # 1 cm past goal.x: a climb by DESIGN.md's rule, not yet one by the planner's goal test.
+    past = step_mdp.cfg.goal_x + 0.01 - root.feet[:, 0].min()
+    shifted = type(root)(root.compact, root.omega, root.feet + [past, 0, 0], root.cg + [past + 0.05, 0, 0], 0, 0.0)
+    assert not step_mdp.is_goal(shifted, np.ones(4, bool))
+    no_margin = FootstepMDP(step_mdp.cfg, PARAMS, PlannerSettings(goal_margin_m=0.0))
+    try:
+        assert no_margin.is_goal(shifted, np.ones(4, bool))
+    finally:
+        no_margin.close()
+    import dataclasses
+
+    before = {k: v for k, v in dataclasses.asdict(PlannerSettings()).items() if k not in ("goal_margin_m", "rest_s")}
+    old = PlannerSettings.from_dict(before)
+    assert (old.goal_margin_m, old.rest_s) == (0.0, 0.0)
+
+
+def test_a_move_reaching_the_goal_line_rests_on_its_last_targets_before_it_is_judged():
+    # A goal line 30 cm behind flat ground's goal, which the start already passes: the first
+    # completed move is a goal.
+    cfg = load_terrain(resolve_obstacle("flat"))
+    runs = {}
+    for rest_s in (0.0, 0.5):
+        mdp = FootstepMDP(cfg, PARAMS, PlannerSettings(goal_margin_m=-0.3, rest_s=rest_s))
+        try:
+            root = mdp.root()
+            runs[rest_s] = mdp.step(root, mdp.actions(root)[7])  # dx 0.03, dy 0
+        finally:
+            mdp.close()
+    moved, rested = runs[0.0], runs[0.5]
+    assert moved.success and rested.success and rested.terminal
+    a, b = moved.info["record"].outcome, rested.info["record"].outcome
+    n = b.control_steps - a.control_steps
+    assert n == 30 and b.duration == pytest.approx(a.duration + 0.5)  # 0.5 s at 60 Hz control
+    np.testing.assert_array_equal(b.targets[: a.control_steps], a.targets)  # the move itself is unchanged
+    np.testing.assert_array_equal(b.targets[a.control_steps:], np.tile(a.targets[-1], (n, 1)))  # then it holds
+    assert not np.array_equal(b.joint_positions[-1], a.joint_positions[-1])  # and the robot settles meanwhile
+    assert rested.reward == moved.reward  # resting costs no reward
+    assert rested.state.sim_time == pytest.approx(moved.state.sim_time + 0.5)

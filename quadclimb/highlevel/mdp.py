@@ -14,7 +14,12 @@
   per simulated second the move took, − `failure_penalty` when the low-level move fails.
 - Goal (DESIGN.md): all four feet and the CG beyond goal.x, standing on four feet
   (`World.standing_feet`: touching, or within 2 mm of the surface) with |roll|, |pitch| below
-  `upright_limit_deg`; a non-foot touch fails the move already.
+  `upright_limit_deg`; a non-foot touch fails the move already. The planner asks for more
+  (issue 12): the line is `goal_margin_m` beyond goal.x, so a few mm of drift in execution cannot
+  undo a climb, and a move that crosses it is judged after the robot has rested `rest_s` on its
+  last servo targets: a foot 1.4 mm above a step at the end of a move (inside the standing
+  tolerance) rose to 4.8 mm within 0.5 s of rest and the robot stood on three feet (measured).
+  The rest is simulated and recorded as part of that move; its seconds cost no reward.
 """
 
 from __future__ import annotations
@@ -51,6 +56,8 @@ class PlannerSettings:
     failure_penalty: float = 100.0  # "very large negative reward" for a failed low-level move
     upright_limit_deg: float = UPRIGHT_LIMIT_DEG
     max_steps: int = 32  # footsteps before a plan gives up
+    goal_margin_m: float = 0.02  # m beyond goal.x the planner's goal test asks for (success: goal.x)
+    rest_s: float = 0.5  # s the robot rests on its last targets before a goal state is judged
     # Simulating less (issue 10): kinematic screens and lazy expansion (`lookahead`), moves ended
     # early when they cannot succeed (`early_ends`). None for both is the exhaustive planner of
     # the paper (`quadclimb plan --no-screen`), which simulates every placement to its end.
@@ -74,6 +81,9 @@ class PlannerSettings:
         values = {k: tuple(v) if isinstance(v, list) else v for k, v in recorded.items()}
         if not {"lookahead", "early_ends", "siblings_per_job"} & set(values):
             values.update(lookahead=None, early_ends=None, siblings_per_job=1)
+        if not {"goal_margin_m", "rest_s"} & set(values):
+            # Before issue 12 the goal test was goal.x itself, judged the instant a move ended.
+            values.update(goal_margin_m=0.0, rest_s=0.0)
         if isinstance(values.get("lookahead"), dict):
             values["lookahead"] = LookaheadSettings(**values["lookahead"])
         if isinstance(values.get("early_ends"), dict):
@@ -171,10 +181,17 @@ class FootstepMDP:
     def features(self, state: PlanState) -> np.ndarray:
         return feature_vector(self.kin, self.world.terrain, self.cfg.goal_x, state.omega, state.next_foot, feet=state.feet)
 
-    def is_goal(self, state: PlanState, feet_in_contact: np.ndarray) -> bool:
-        """The success rule (`success.climbed`) on the state after a completed move; a non-foot
-        touch has already failed the move, so none is passed."""
-        return climbed(state.feet, state.cg, state.omega[3:6], feet_in_contact, {}, self.cfg.goal_x,
+    @property
+    def goal_line_x(self) -> float:
+        """m: the x the planner's goal test asks the feet and CG to pass (goal.x + margin)."""
+        return self.cfg.goal_x + self.settings.goal_margin_m
+
+    def is_goal(self, state: PlanState, feet_in_contact: np.ndarray, non_foot_links: Sequence[str] = ()) -> bool:
+        """The success rule (`success.climbed`) at the planner's goal line on the state after a
+        completed move; a non-foot touch during the move has already failed it, and
+        `non_foot_links` are those touching now (after a rest)."""
+        touches = {link: state.sim_time for link in non_foot_links}
+        return climbed(state.feet, state.cg, state.omega[3:6], feet_in_contact, touches, self.goal_line_x,
                        self.settings.upright_limit_deg)
 
     # -- actions --------------------------------------------------------------------------
@@ -275,6 +292,10 @@ class FootstepMDP:
         failed = not outcome.reached
         parts = self.reward_parts(float(after.cg[0] - state.cg[0]), outcome.duration, failed)
         success = not failed and self.is_goal(after, self.world.standing_feet())
+        if success and self.settings.rest_s > 0.0:
+            outcome = self._rest(outcome)
+            after = self._state_here(state.steps + 1, state.sim_time + outcome.duration)
+            success = self.is_goal(after, self.world.standing_feet(), self.world.contacts().non_foot_links)
         record = StepRecord(outcome.status, outcome.duration, parts, outcome)
         return Transition(
             action=action,
@@ -283,6 +304,30 @@ class FootstepMDP:
             terminal=failed or success,
             success=success,
             info={"record": record},
+        )
+
+    def _rest(self, outcome: MoveOutcome) -> MoveOutcome:
+        """The move `outcome` followed by `settings.rest_s` of standing on its last servo
+        targets, simulated in this world and appended to its recorded rows (the replay sends
+        them too). The support margin of the rest rows repeats the move's last one."""
+        world = self.world
+        n = int(round(self.settings.rest_s / world.settings.control_dt))
+        held = outcome.targets[-1] if outcome.control_steps else world.targets
+        world.set_targets(held)
+        measured = np.empty((n, 18))
+        for k in range(n):
+            world.control_step()
+            measured[k] = world.omega()
+        last_margin = outcome.support_margin_trace[-1:] if outcome.control_steps else np.zeros(1)
+        return dataclasses.replace(
+            outcome,
+            duration=outcome.duration + n * world.settings.control_dt,
+            control_steps=outcome.control_steps + n,
+            support_margin_trace=np.concatenate([outcome.support_margin_trace, np.repeat(last_margin, n)]),
+            targets=np.concatenate([outcome.targets, np.tile(world.targets, (n, 1))]),
+            base_positions=np.concatenate([outcome.base_positions, measured[:, :3]]),
+            joint_positions=np.concatenate([outcome.joint_positions, measured[:, 6:]]),
+            body_rpy=np.concatenate([outcome.body_rpy, measured[:, 3:6]]),
         )
 
     def screened(self, state: PlanState, action: FootAction, kind: str) -> Transition:

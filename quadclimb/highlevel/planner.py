@@ -199,7 +199,7 @@ class BeamExpander:
                     continue
                 omega, feet, cg, duration = predicted[j]
                 reward = sum(mdp.reward_parts(float(cg[0] - state.cg[0]), duration, False).values())
-                at_goal = climbed(feet, cg, omega[3:6], np.ones(4, dtype=bool), {}, mdp.cfg.goal_x, s.upright_limit_deg)
+                at_goal = climbed(feet, cg, omega[3:6], np.ones(4, dtype=bool), {}, mdp.goal_line_x, s.upright_limit_deg)
                 proposals.append(Proposal(action, reward if at_goal else reward + s.gamma * float(v[j])))
                 j += 1
             out.append(proposals)
