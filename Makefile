@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: help setup demo lint test test-all bench clean lock check-install artifacts train-lowlevel labels value eval-lowlevel plans reproduce reproduce-screened reproduce-exhaustive
+.PHONY: help setup demo lint test test-all bench clean lock check-install artifacts train-lowlevel labels value value-sweep eval-lowlevel plans reproduce reproduce-screened reproduce-exhaustive
 
 help:  ## list the targets
 	@grep -E '^[a-zA-Z_-]+:.*## ' $(MAKEFILE_LIST) | sed -E 's/:.*## /\t/' | expand -t 22
@@ -49,25 +49,45 @@ bench: $(STAMP)  ## run the benchmarks, writing bench/results.json
 # the exact command whose provenance the artifact records.
 QC := $(VENV)/bin/quadclimb
 
-train-lowlevel: $(STAMP)  ## PEGASUS policy search -> configs/params/lowlevel.yaml (~30 min on 2 cores)
-	$(QC) train-lowlevel --tasks configs/lowlevel/tasks.yaml --initial configs/params/lowlevel_initial.yaml \
-		--pitch-weight 300 --scenarios 5 --iterations 25 --coords 4 --workers 2 --seed 0 \
-		--out configs/params/lowlevel.yaml
+# Both controllers search from the same start on the same tasks (flat and step2_6cm only); they
+# differ in the pitch term alone: 300 (DESIGN.md's deviation, the shipped controller) and 0 (the
+# paper's potential). An interrupted run continues with the same command and --resume.
+TRAIN_LOWLEVEL := $(QC) train-lowlevel --tasks configs/lowlevel/tasks.yaml --initial configs/params/lowlevel_initial.yaml \
+	--surface-distance signed --scenarios 5 --iterations 25 --coords 4 --workers 2 --seed 0
 
-eval-lowlevel: $(STAMP)  ## shipped vs initial parameters on the held-out moves and crawl starts, 5 noise scenarios
-	$(QC) eval-lowlevel --tasks configs/lowlevel/heldout.yaml --params configs/params/lowlevel.yaml --scenarios 5 --workers 2
-	$(QC) eval-lowlevel --tasks configs/lowlevel/heldout.yaml --params configs/params/lowlevel.yaml --scenarios 5 --workers 2 --pitch-weight 0
-	$(QC) eval-lowlevel --tasks configs/lowlevel/heldout.yaml --params configs/params/lowlevel_initial.yaml --scenarios 5 --workers 2 --pitch-weight 300
-	$(QC) eval-lowlevel --tasks configs/lowlevel/heldout_crawl.yaml --params configs/params/lowlevel.yaml --scenarios 5 --workers 2
-	$(QC) eval-lowlevel --tasks configs/lowlevel/heldout_crawl.yaml --params configs/params/lowlevel_initial.yaml --scenarios 5 --workers 2 --pitch-weight 300
+train-lowlevel: $(STAMP)  ## PEGASUS policy search -> configs/params/lowlevel.yaml and lowlevel_pitch0.yaml (~20 min each on 2 cores)
+	$(TRAIN_LOWLEVEL) --pitch-weight 300 --out configs/params/lowlevel.yaml
+	$(TRAIN_LOWLEVEL) --pitch-weight 0 --out configs/params/lowlevel_pitch0.yaml
+
+# Held-out moves and crawl starts (obstacles training never sees), 5 noise scenarios each, success
+# per obstacle: the retrained controllers, the shipped one with the surface potential of before
+# (clamped), the hand-set start, and the controller shipped before issue 11 (trained on test
+# obstacles; kept in results/lowlevel_eval/ for the comparison).
+EVAL_LOWLEVEL := $(QC) eval-lowlevel --scenarios 5 --workers 2 --quiet
+eval-lowlevel: $(STAMP)  ## held-out success per obstacle of each controller -> results/lowlevel_eval/*.txt (~5 min)
+	set -e; for set in heldout heldout_crawl; do \
+		t=configs/lowlevel/$$set.yaml; o=results/lowlevel_eval/$$set; \
+		$(EVAL_LOWLEVEL) --tasks $$t --params configs/params/lowlevel.yaml > $${o}_pitch300.txt; \
+		$(EVAL_LOWLEVEL) --tasks $$t --params configs/params/lowlevel.yaml --surface-distance clamped > $${o}_pitch300_clamped.txt; \
+		$(EVAL_LOWLEVEL) --tasks $$t --params configs/params/lowlevel_pitch0.yaml > $${o}_pitch0.txt; \
+		$(EVAL_LOWLEVEL) --tasks $$t --params configs/params/lowlevel_initial.yaml --pitch-weight 300 > $${o}_initial_pitch300.txt; \
+		$(EVAL_LOWLEVEL) --tasks $$t --params results/lowlevel_eval/lowlevel_before_issue11.yaml > $${o}_before_issue11.txt; \
+	done
+	head -n 3 results/lowlevel_eval/*.txt
 
 labels: $(STAMP)  ## demonstration + suboptimal footsteps on the 2.6 cm step -> configs/labels/step2_6cm.yaml
 	$(QC) label-footsteps --obstacle step2_6cm --params configs/params/lowlevel.yaml \
-		--out configs/labels/step2_6cm.yaml --workers 2 --beam-width 10
+		--out configs/labels/step2_6cm.yaml --workers 2 --beam-width 10 --demo-max-stride 0.03
 
+# alpha and beta from the recorded sweep (results/value_sweep/table.md, `make value-sweep`): no fit
+# holds every margin on these labels; this one climbs step4cm with the smallest Bellman RMSE.
 value: $(STAMP)  ## the QP of eq. 10 on those labels -> configs/params/value.yaml
-	$(QC) fit-value --labels configs/labels/step2_6cm.yaml --method qp --alpha 0.001 --beta 1 --gamma 0.9 \
+	$(QC) fit-value --labels configs/labels/step2_6cm.yaml --method qp --alpha 0.001 --beta 10 --gamma 0.9 \
 		--out configs/params/value.yaml
+
+value-sweep: $(STAMP)  ## eq. 10 over alpha x beta: margins, delta, Bellman RMSE, step4cm and four_heights climbs -> results/value_sweep/ (~30 min)
+	$(PY) scripts/sweep_value.py --labels configs/labels/step2_6cm.yaml --params configs/params/lowlevel.yaml \
+		--alpha 0.0001 0.001 0.01 --beta 0 1 10 --climb step4cm:10 four_heights:2 --out results/value_sweep
 
 PLANNED := step4cm irregular_6_3 angled_step4cm_20deg step6cm
 

@@ -1,7 +1,7 @@
 """`quadclimb check`: validate any config or artifact file by what it is.
 
 A YAML or JSON file that names its `kind` at the top level (parameter files, task lists, value
-weights, labels, hand labels, plans, suites, policy-search checkpoints) is checked by that kind's
+weights, labels, hand labels, plans, suites, policy-search checkpoints, noise levels) is checked by that kind's
 own loader; one without a `kind` is a terrain. A `.csv` is a policy-search learning curve and a
 `.png` an image the toolkit wrote (both live beside the parameters in `configs/params/`).
 Every problem is one `ConfigError` / `ArtifactError` line; `check_file` returns a one-line
@@ -34,6 +34,7 @@ from quadclimb.lowlevel.params import ARTIFACT_KIND as PARAMS_KIND
 from quadclimb.lowlevel.params import load_params
 from quadclimb.lowlevel.tasks import TASKS_KIND, load_tasks
 from quadclimb.lowlevel.training import CHECKPOINT_KIND, LEARNING_CURVE_COLUMNS
+from quadclimb.scenarios import NOISE_LEVEL_KIND, load_noise_level
 from quadclimb.schema import ConfigError, read_data_file, read_text_file
 
 
@@ -45,6 +46,11 @@ def _check_terrain(path: Path) -> str:
 def _check_lowlevel_params(path: Path) -> str:
     params = load_params(path)
     return f"low-level controller parameters (20, pitch_weight {params.pitch_weight:g}, surface distance {params.surface_distance})"
+
+
+def _check_noise_level(path: Path) -> str:
+    level = load_noise_level(path)
+    return f"noise level {level.name!r}"
 
 
 def _check_tasks(path: Path) -> str:
@@ -90,6 +96,7 @@ CHECKERS: dict[str, Callable[[Path], str]] = {
     PLAN_KIND: check_plan_file,
     SUITE_KIND: _check_suite,
     CHECKPOINT_KIND: _check_checkpoint,
+    NOISE_LEVEL_KIND: _check_noise_level,
 }
 
 

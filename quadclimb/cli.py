@@ -298,6 +298,8 @@ def eval_lowlevel(
         f"params {chosen} (pitch_weight {controller_params.pitch_weight:g}, surface distance {controller_params.surface_distance}) on {tasks}: {summary.tasks} tasks x {summary.scenarios} scenarios"
     )
     typer.echo(f"reached {100 * summary.success_rate:.1f}%  mean reward {summary.mean_reward:.3f}  {summary.by_status}")
+    for name, (reached, total) in summary.by_obstacle.items():
+        typer.echo(f"  {name}: reached {reached}/{total} ({100 * reached / total:.1f}%)")
     for task, scenario, status in summary.failures:
         typer.echo(f"  failed: {task} (scenario {scenario}): {status}")
     if summary.success_rate < min_success:
@@ -347,6 +349,9 @@ def label_footsteps_command(
     params: ParamsOption = None,
     hand_labels: Annotated[Optional[Path], typer.Option(help="Optimal placements given by hand (YAML) instead of searching.")] = None,
     beam_width: BeamWidthOption = 10,
+    demo_max_stride: Annotated[
+        Optional[float], typer.Option(help="m: the demonstration search uses strides up to this (default: every placement).")
+    ] = None,
     workers: WorkersOption = DEFAULT_WORKERS,
     backend: BackendOption = Backend.local,
     ray_address: RayAddressOption = None,
@@ -368,6 +373,7 @@ def label_footsteps_command(
                 _command_line(ctx, executor),
                 bars.add("labelling").describe,
                 executor=executor,
+                demo_max_stride=demo_max_stride,
             )
     typer.echo(f"wrote {path}: {states} states, {tuples} (state, optimal, suboptimal) tuples")
 

@@ -3,6 +3,7 @@ duplicate keys and tags in every one of them with one line naming file, key and 
 
 from __future__ import annotations
 
+import re
 import subprocess
 from pathlib import Path
 
@@ -43,6 +44,7 @@ def test_every_file_under_configs_checks_ok():
         ("params/value.yaml", "value weights"),
         ("lowlevel/tasks.yaml", "single-foot tasks"),
         ("obstacles/step4cm.yaml", "terrain 'step4cm'"),
+        ("noise/mild.yaml", "noise level 'mild'"),
     ],
 )
 def test_each_kind_is_recognised(name, summary):
@@ -108,7 +110,8 @@ def test_json_duplicate_key_is_refused(tmp_path):
 
 def test_bad_suite_and_bad_curve_exit_2(tmp_path):
     suite = _copy_with(tmp_path, "suites/paper.yaml", lambda t: t.replace("planner: beam, width: 10", "planner: teleport, width: 10"))
-    curve = _copy_with(tmp_path, "params/lowlevel.curve.csv", lambda t: t.replace("0.762962962962963", "lots", 1))
+    # the success_rate of iteration 0 (line 2), whatever the shipped curve's numbers are
+    curve = _copy_with(tmp_path, "params/lowlevel.curve.csv", lambda t: re.sub(r"^(0,[^,]*,)[^,]*", r"\1lots", t, count=1, flags=re.M))
     for path, words in ((suite, "methods[0]"), (curve, "line 2.success_rate: expected a finite number")):
         result = CliRunner().invoke(app, ["check", str(path)])
         assert result.exit_code == 2 and words in result.output, result.output

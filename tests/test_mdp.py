@@ -84,7 +84,9 @@ def test_suboptimal_rules_cover_the_paper_kinds(step_mdp):
     alternatives = suboptimal_actions(step_mdp, root, best)
     rules = {rule for rule, _ in alternatives}
     assert rules == {"short", "backward", "edge", "destabilise", "overreach"}
-    assert 20 <= len(alternatives) <= 30
+    # 25 rules (31 with a face ahead, as here), less those that coincide with a* or one another
+    assert 25 <= len(alternatives) <= 31
+    assert len(alternatives) * 16 >= 400  # the paper's 400 tuples over 16 states
     offsets = [a.offset for _, a in alternatives]
     assert best.offset not in offsets and len(set(offsets)) == len(offsets)
     edge = [a for rule, a in alternatives if rule == "edge"]

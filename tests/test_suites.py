@@ -244,3 +244,15 @@ def test_fresh_and_cells_from_before_inputs_are_recomputed(tmp_path: Path):
     assert again.load_cell("step0cm", "greedy") is None
     assert again.stale[("step0cm", "greedy")] == "made before cells recorded their inputs"
     assert again.load_cell("step0cm", "beam2") is not None  # the others are kept
+
+
+def test_success_rates_count_cells_per_family_and_method():
+    from quadclimb.experiments.report import success_rates
+
+    cells = [{"family": "four_heights", "method": m, "success": s}
+             for m, s in (("qp_w2", True), ("qp_w2", False), ("beta0_w2", False), ("beta0_w2", False))]
+    cells.append({"family": "obstacle", "method": "beam10", "success": True})  # one obstacle: no rate
+    lines = success_rates(cells)
+    assert "| four_heights | qp_w2 | 1/2 | 50% |" in lines and "| four_heights | beta0_w2 | 0/2 | 0% |" in lines
+    assert not any("beam10" in line for line in lines)
+    assert success_rates(cells[-1:]) == []

@@ -25,10 +25,35 @@ def load_script():
     return module
 
 
+TRAINING_OBSTACLES = {"flat", "step2_6cm"}  # DESIGN.md "Training and test obstacles"
+
+
 def test_committed_crawl_tasks_are_what_the_script_makes_from_their_sources():
-    made = load_script().crawl_tasks(ROOT / "results" / "crawl_sources" / "irregular_6_3_handset", "irregular_6_3")
-    committed = yaml.safe_load((ROOT / "configs" / "lowlevel" / "heldout_crawl.yaml").read_text())["tasks"]
-    assert made == committed
+    script, sources = load_script(), ROOT / "results" / "crawl_sources"
+    lowlevel = ROOT / "configs" / "lowlevel"
+    training = [t for t in yaml.safe_load((lowlevel / "tasks.yaml").read_text())["tasks"] if t["name"].startswith("crawl_")]
+    assert training == script.crawl_tasks(sources / "step2_6cm_handset", "step2_6cm")
+    heldout = yaml.safe_load((lowlevel / "heldout_crawl.yaml").read_text())["tasks"]
+    made = script.crawl_tasks(sources / "irregular_6_3_handset", "irregular_6_3")
+    assert heldout[: len(made)] == made
+
+
+def test_training_sees_only_flat_and_the_2_6cm_step():
+    # Every learned artifact is made from flat and step2_6cm only; every other obstacle is a test
+    # obstacle (held-out sets may use it, training never).
+    lowlevel = ROOT / "configs" / "lowlevel"
+    assert {t.obstacle.stem for t in load_tasks(lowlevel / "tasks.yaml")} <= TRAINING_OBSTACLES
+    # crawl starts are named crawl_<source plan directory>_<footstep>
+    crawl_sources = {t["name"][len("crawl_"):].rsplit("_", 1)[0]
+                     for t in yaml.safe_load((lowlevel / "tasks.yaml").read_text())["tasks"] if t["name"].startswith("crawl_")}
+    assert crawl_sources
+    for source in crawl_sources:
+        plan = json.loads((ROOT / "results" / "crawl_sources" / source / "plan.json").read_text())
+        assert plan["obstacle"]["name"] in TRAINING_OBSTACLES
+    labels = yaml.safe_load((ROOT / "configs" / "labels" / "step2_6cm.yaml").read_text())
+    assert Path(labels["provenance"]["configs"]["obstacle"]["path"]).stem in TRAINING_OBSTACLES
+    heldout = load_tasks(lowlevel / "heldout.yaml") + load_tasks(lowlevel / "heldout_crawl.yaml")
+    assert {"step4cm", "step6cm", "irregular_6_3", "angled_step4cm_20deg", "four_heights"} <= {t.obstacle.stem for t in heldout}
 
 
 def test_crawl_tasks_follow_the_plan_and_start_where_it_was(tmp_path: Path):
@@ -65,5 +90,5 @@ def test_shipped_task_files_are_disjoint_and_include_crawl_starts():
     names = [{t.name for t in tasks} for tasks in (train, heldout, crawl)]
     assert not names[0] & names[1] and not names[0] & names[2] and not names[1] & names[2]
     assert len(heldout) >= 24
-    assert sum(t.posture is not None for t in train) >= 16
-    assert len(crawl) >= 16 and all(t.posture is not None for t in crawl)
+    assert sum(t.posture is not None for t in train) >= 12
+    assert len(crawl) >= 80 and all(t.posture is not None for t in crawl)

@@ -425,3 +425,23 @@ def test_a_terminal_successor_has_no_future_in_the_fit():
     assert not np.allclose(q_terminal.theta, q_boot.theta, atol=1e-3)
     with pytest.raises(ValueError, match="done_opt"):
         ValueDataset(**common, done_opt=[0.5, 1.0])
+
+
+def test_a_pair_of_terminal_successors_does_not_fix_delta():
+    """The last labelled state's a* reaches the goal; an alternative that also ends the episode
+    with more reward has the margin R* - R < 0 for every θ. It is reported (not held) but left out
+    of δ, which the other tuples decide."""
+    phi_s = np.array([[2.0, 1.0], [1.0, 1.0], [1.0, 1.0]])
+    phi_opt = np.array([[1.0, 1.0], [0.0, 1.0], [0.0, 1.0]])
+    phi_sub = np.array([[2.5, 1.0], [1.5, 1.0], [-0.2, 1.0]])
+    both = dict(phi_s=phi_s, phi_next_opt=phi_opt, r_opt=[1.0, 1.0, 1.0], phi_next_sub=phi_sub, r_sub=[0.0, 0.0, 1.5],
+                state_id=[0, 1, 1], done_opt=[False, True, True], done_sub=[False, False, True])
+    data = ValueDataset(**both)
+    assert data.fixed_by_reward.tolist() == [False, False, True]
+    without = ValueDataset(**{k: v[:2] for k, v in both.items()})
+    # raw features: standardising would take the extra row into the scale
+    fit = fit_qp(data, alpha=1e-3, beta=1.0, gamma=0.9, standardize=False)
+    reference = fit_qp(without, alpha=1e-3, beta=1.0, gamma=0.9, standardize=False)
+    assert fit.delta == pytest.approx(reference.delta, rel=1e-5) and fit.delta > 0.0
+    assert fit.margins[2] == pytest.approx(-0.5)  # whatever θ is
+    assert fit.n_satisfied == reference.n_satisfied == 2 and fit.info["n_fixed_by_reward"] == 1

@@ -2,24 +2,26 @@ schema_version: 1
 kind: lowlevel_params
 provenance:
   command: quadclimb train-lowlevel --tasks configs/lowlevel/tasks.yaml --initial configs/params/lowlevel_initial.yaml
-    --scenarios 5 --iterations 25 --coords 4 --workers 2 --seed 0 --out configs/params/lowlevel.yaml --pitch-weight
-    300.0
+    --scenarios 5 --iterations 25 --coords 4 --workers 2 --backend local --seed 0 --out configs/params/lowlevel.yaml
+    --pitch-weight 300.0 --surface-distance signed
   seed: 0
   package_version: 0.1.0
-  created_utc: '2026-12-12T07:57:50Z'
+  created_utc: '2026-12-16T08:13:55Z'
   configs:
-    tasks: {path: configs/lowlevel/tasks.yaml, sha256: 2ba93a74db3304847680c23c57bacee363a09d1ef6554e0d1c71b68cf259b99f}
+    tasks: {path: configs/lowlevel/tasks.yaml, sha256: f15511d2f1c18cc5e749ef06ee53b5f07a1f9ae91b0682e867b6fd85880bcc41}
     initial_params: {path: configs/params/lowlevel_initial.yaml, sha256: 07e41b53ae285fbfd0ac369a06013dc1e83c0ee8b850f71ba97b189d288cb6f9}
   scenarios: 5
   workers: 2
   iterations: 25
-  objective: -3.431479685655455
-  success_rate: 0.8962962962962963
-  wall_s_this_invocation: 2021.0
-  wall_s_total: 2020.7
+  objective: -1.6397211446074422
+  success_rate: 0.96875
+  wall_s_this_invocation: 1696.1
+  wall_s_total: 1695.9
   learning_curve: lowlevel.curve.csv
-params: {rho1: 32.35593226299358, rho2: 0.3, rho3: 113.42821682830258, rho4: 2999.9999999999977, rho5: 1.028575027824105,
-  rho6: 156.96067465935351, rho7: 2768.220073519374, rho8: 0.02, rho9: 75.43038560838977, rho10: 127.7160793733931,
-  rho11: 90.0, rho12: 2501.1721180710488, rho13: 71.96625881901298, rho14: 513.7948690885239, rho15: 0.02,
-  rho16: 0.0342992, lambda1: 0.0035000000000000005, lambda2: 0.015, tau1: 11, tau2: 90}
+params: {rho1: 41.45453902685866, rho2: 0.34028465048490747, rho3: 100.00000000000004, rho4: 2114.0642691561393,
+  rho5: 0.6, rho6: 149.99999999999997, rho7: 3566.5706822688226, rho8: 0.02, rho9: 100.00000000000004,
+  rho10: 79.34533621050741, rho11: 90.0, rho12: 5999.999999999995, rho13: 30.000000000000004, rho14: 440.80742339170774,
+  rho15: 0.02, rho16: 0.0033680000000000003, lambda1: 0.0035000000000000005, lambda2: 0.015, tau1: 0,
+  tau2: 49}
 pitch_weight: 300.0
+surface_distance: signed

@@ -2,36 +2,38 @@ schema_version: 1
 kind: value_weights
 provenance:
   command: quadclimb fit-value --labels configs/labels/step2_6cm.yaml --method qp --alpha 0.001 --beta
-    1.0 --gamma 0.9 --out configs/params/value.yaml --td-episodes 20 --td-epochs 200 --td-lr 0.01 --seed
+    10.0 --gamma 0.9 --out configs/params/value.yaml --td-episodes 20 --td-epochs 200 --td-lr 0.01 --seed
     0
   seed: 0
   package_version: 0.1.0
-  created_utc: '2026-12-12T08:13:24Z'
+  created_utc: '2026-12-16T08:54:39Z'
   configs:
-    labels: {path: configs/labels/step2_6cm.yaml, sha256: 59d3e1e6d143e415d6a793efce9e5c657122bc3889079f0ee755b4b7e3d774c3}
+    labels: {path: configs/labels/step2_6cm.yaml, sha256: 22c8459041368025637a7dc869a0435138909b05a4824ad44569490f0849a77b}
 method: qp
 alpha: 0.001
-beta: 1.0
+beta: 10.0
 gamma: 0.9
-delta: -0.007989316172704682
-weights: {cg_to_goal: 56.21183038710574, feet_to_goal_mean: -5.7264580920901595, one_minus_cos_roll: 570.3149791906316,
-  one_minus_cos_pitch: 785.5296728295039, one_minus_cos_yaw: -50.88345847596242, max_knee: -3.781220466316259,
-  roughness_lf: -1.051715631804722, roughness_rf: -1.0510917915803124, roughness_lr: -0.10331269733929166,
-  roughness_rr: -0.34236013763595385, curvature_lf: 0.028860101041997332, curvature_rf: -0.06731774467303941,
-  curvature_lr: 0.0013372444924400046, curvature_rr: -0.024609282522046146, foot_height_range: 37.821271668819016,
-  support_area: -538.8236542244143, support_inradius: 357.6541231780339, dist_lf_rf: -7.982304182209873,
-  dist_lf_lr: -6.994806969612212, dist_lf_rr: 4.218268369394513, dist_rf_lr: 22.559964211709712, dist_rf_rr: -4.699749272670809,
-  dist_lr_rr: -2.6281312977566884, next_lf: 0.529317775233705, next_rf: -0.30671914510599263, next_lr: -0.46254426186287134,
-  next_rr: 1.5024238287624565, bias: 0.27223328711591005}
-scale: {cg_to_goal: 0.09956397858413579, feet_to_goal_mean: 0.0861759554258683, one_minus_cos_roll: 0.0009174471395802392,
-  one_minus_cos_pitch: 0.0001351433890061485, one_minus_cos_yaw: 0.0010172399064021474, max_knee: 0.2584954565083014,
-  roughness_lf: 0.31743680930530294, roughness_rf: 0.23352046213826438, roughness_lr: 0.24310726541764455,
-  roughness_rr: 0.43463277504121794, curvature_lf: 15.066935903436038, curvature_rf: 11.445206841829952,
-  curvature_lr: 6.621672741885501, curvature_rr: 20.598894267228957, foot_height_range: 0.011949907048291407,
-  support_area: 0.005252326003990155, support_inradius: 0.009661056522858934, dist_lf_rf: 0.013550242865958703,
-  dist_lf_lr: 0.046793163464298154, dist_lf_rr: 0.02625473240021003, dist_rf_lr: 0.029046590552000554,
-  dist_rf_rr: 0.05153930141418448, dist_lr_rr: 0.033305541657483076, next_lf: 0.4240732024848526, next_rf: 0.44126979666266947,
-  next_lr: 0.40396235806655956, next_rr: 0.45588205040070345, bias: 1.0}
-diagnostics: {status: optimal, n_tuples: 224, n_satisfied: 209, bellman_rmse: 0.017374703729834608}
-info: {solver: CLARABEL, solve_time_s: 0.01489800300078059, standardize: true, objective: -0.06647822210781652,
-  bellman_term: 0.003018803296995279, ridge_term: 55.47010263811656}
+delta: -0.2694637097857098
+weights: {cg_to_goal: 95.22772528004661, feet_to_goal_mean: -67.3541841919631, one_minus_cos_roll: 53.55575048963045,
+  one_minus_cos_pitch: 64.70081815155403, one_minus_cos_yaw: 80.74309387660337, max_knee: -0.1823044003222211,
+  roughness_lf: -0.5007219567871188, roughness_rf: -0.9131154395261801, roughness_lr: -0.30666866253240144,
+  roughness_rr: 0.02727403273942487, curvature_lf: -0.0023684549515756333, curvature_rf: -0.029524636540016587,
+  curvature_lr: -0.033693469224214956, curvature_rr: -0.001599009470497288, foot_height_range: 63.30873194403057,
+  support_area: -386.559413961448, support_inradius: 227.6575281095005, dist_lf_rf: -101.41020269348469,
+  dist_lf_lr: -52.352477339081624, dist_lf_rr: 102.65149363929639, dist_rf_lr: 120.43580854507401, dist_rf_rr: -43.10373891485362,
+  dist_lr_rr: -76.65510412081613, next_lf: -1.8124667063643445, next_rf: -1.811260780407237, next_lr: -3.3807385095192517,
+  next_rr: -2.7677356977338414, bias: -1.8173619562784602}
+scale: {cg_to_goal: 0.09629984864016193, feet_to_goal_mean: 0.0920205882857498, one_minus_cos_roll: 0.003950795811022479,
+  one_minus_cos_pitch: 0.00034054961007445585, one_minus_cos_yaw: 0.0043639363784033726, max_knee: 0.21459204663357745,
+  roughness_lf: 0.976988178094281, roughness_rf: 0.23801400374167286, roughness_lr: 0.24772369970047586,
+  roughness_rr: 1.0548994880724953, curvature_lf: 23.91322110871277, curvature_rf: 14.124923126358803,
+  curvature_lr: 12.73714001384168, curvature_rr: 13.50085718941344, foot_height_range: 0.012074082074475414,
+  support_area: 0.004386887063964166, support_inradius: 0.008012201767373002, dist_lf_rf: 0.014837793348597934,
+  dist_lf_lr: 0.034921922297291824, dist_lf_rr: 0.02030506300062743, dist_rf_lr: 0.026865962859275196,
+  dist_rf_rr: 0.03305849279192981, dist_lr_rr: 0.026641126779001798, next_lf: 0.4291848752677025, next_rf: 0.438978908941769,
+  next_lr: 0.415739709641553, next_rr: 0.44583781735009137, bias: 1.0}
+diagnostics: {status: optimal, n_tuples: 486, n_satisfied: 458, bellman_rmse: 0.006613676195690371}
+info: {feature_scaling: 'standardised: the fit solved for theta_z on z = phi / scale (the ridge term penalises
+    theta_z); weights = theta_z / scale apply to the raw features, V = weights . phi', solver: CLARABEL,
+  solve_time_s: 0.45054671199977747, standardize: true, objective: -0.4421209508803675, bellman_term: 0.0007873328307858411,
+  ridge_term: 164.78391278679925, n_fixed_by_reward: 19}

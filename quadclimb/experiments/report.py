@@ -47,6 +47,7 @@ def results_markdown(document: dict[str, Any]) -> str:
             f"{_fmt(1000 * c['min_cg_margin_m'] if c['min_cg_margin_m'] is not None else None, ' mm')} | "
             f"{_fmt(c['max_torque_fraction'], '', 2)} | {_fmt(c['max_body_tilt_deg'], ' deg')} | {noisy} | "
             f"{c['failure_kind'] or ''} |")
+    lines += success_rates(cells)
     rrt = [c for c in cells if c["planner"] == "rrt"]
     if rrt:
         lines += ["", "RRT cells: " + "; ".join(
@@ -65,6 +66,24 @@ def results_markdown(document: dict[str, Any]) -> str:
               "over the noise-free open-loop replay; the failure kind says how the search stopped and what its "
               "deepest failed moves failed of.", ""]
     return "\n".join(lines)
+
+
+def success_rates(cells: list[dict[str, Any]]) -> list[str]:
+    """Markdown lines: per family with more than one obstacle, each method's cells that climb
+    out of its cells there (the ablation's rates over generated layouts); empty when no family
+    has several obstacles."""
+    families: dict[str, dict[str, list[bool]]] = {}
+    for c in cells:
+        families.setdefault(c["family"], {}).setdefault(c["method"], []).append(bool(c["success"]))
+    several = {f: by_method for f, by_method in families.items() if max(len(v) for v in by_method.values()) > 1}
+    if not several:
+        return []
+    lines = ["", "Success rates (cells that climb / cells, per family and method):", "",
+             "| family | method | climbs | rate |", "|---|---|---|---|"]
+    for family, by_method in several.items():
+        for method, outcomes in by_method.items():
+            lines.append(f"| {family} | {method} | {sum(outcomes)}/{len(outcomes)} | {100 * sum(outcomes) / len(outcomes):.0f}% |")
+    return lines
 
 
 def write_report(out: Path) -> list[Path]:

@@ -76,21 +76,25 @@ def run_label_footsteps(
     command: str,
     say: Callable[[str], None],
     executor: Executor | None = None,
+    demo_max_stride: float | None = None,
 ) -> tuple[Path, int, int]:
     """Returns (labels file, distinct states, tuples). `beam_width`: the progress-only search
-    that finds the demonstration; `say(text)` reports what is being done (a progress bar).
-    `executor`: the caller's (kept open), else `make_executor(workers)` for this call."""
+    that finds the demonstration, over strides up to `demo_max_stride` m (None: all);
+    `say(text)` reports what is being done (a progress bar). `executor`: the caller's (kept
+    open), else `make_executor(workers)` for this call."""
     path = resolve_obstacle(obstacle)
     terrain = load_terrain(path)
     params = load_params(params_path)
     hand = load_hand_labels(hand_labels) if hand_labels is not None else None
     settings = planner_settings()
     with _own_or(executor, workers) as running:
-        labelled = label_footsteps(terrain, params, settings, running, width=beam_width, hand_steps=hand, on_progress=say)
+        labelled = label_footsteps(terrain, params, settings, running, width=beam_width, hand_steps=hand, on_progress=say,
+                                   demo_max_stride=demo_max_stride)
     configs = {"obstacle": path, "params": params_path}
     if hand_labels is not None:
         configs["hand_labels"] = hand_labels
-    prov = provenance(command=command, seed=None, configs=configs, planner_settings=_plain(settings))
+    prov = provenance(command=command, seed=None, configs=configs, planner_settings=_plain(settings),
+                      demo_max_stride=demo_max_stride)
     save_labels(out, labelled, prov)
     return out, len(labelled), sum(len(s.suboptimal) for s in labelled)
 

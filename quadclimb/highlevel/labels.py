@@ -3,17 +3,24 @@
 1. One successful footstep sequence on the training terrain (the paper: 16 footsteps up the
    2.6 cm step). Either searched for with the simulator — a beam search whose heuristic is plain
    progress toward the goal, `-(cg_to_goal + feet_to_goal_mean) * PROGRESS_HEURISTIC_WEIGHT`,
-   no learned value — or given by hand: a YAML file listing each footstep's (dx, dy) placement
-   offset (see `load_hand_labels`). Its actions are the (assumed) optimal a*_i.
+   no learned value, over the planner's placements or only those with a stride up to
+   `demo_max_stride` (3 cm gives the paper's 16 footsteps on the 2.6 cm step; the full grid's
+   7 cm strides climb it in 10) — or given by hand: a YAML file listing each footstep's (dx, dy)
+   placement offset (see `load_hand_labels`). Its actions are the (assumed) optimal a*_i.
 2. For each state s_i of that sequence, suboptimal placements a_i by documented rules (footnote
    10: "clearly suboptimal or inappropriate"), each simulated from s_i:
    - `short`: a stride 3 or 5 cm shorter than a*;
-   - `backward`: 3 or 5 cm behind the nominal position;
+   - `backward`: 1, 3 or 5 cm behind the nominal position;
    - `edge`: the foot centre 5 mm before or after the face of the box ahead of it (an edge);
-   - `destabilise`: a* moved 4 cm sideways, out or in (a thin or lopsided support triangle);
-   - `overreach`: a stride 5 or 8 cm longer than a* (at or past the leg's reach);
+   - `destabilise`: a* moved 3 or 4.5 cm sideways, out or in (a thin or lopsided support triangle);
+   - `overreach`: a stride 5 or 8 cm longer than a*, and at least `OVERREACH_DX` (10 cm, 3 cm past
+     the planner's longest) and 3 cm more from the nominal position: at or past the leg's reach
+     whatever a* is (from a 3 cm a*, a stride of 8 cm is a good move, not an inappropriate one:
+     40 of 108 such alternatives completed with more reward than a*, measured);
    each at lateral offsets a*.dy + {-1.5, 0, +1.5} cm (`edge`, `short`, `backward`, `overreach`)
-   — about 25 per state, as in the paper's 400 tuples over 16 states.
+   — 25 per state (31 where a box face lies ahead), as in the paper's 400 tuples over 16 states.
+   Most of them complete (the failed ones say little to a value function that the search only
+   asks about completed moves).
 3. Each tuple stores the features of s_i, F(s_i, a*_i), F(s_i, a_i), both rewards and whether
    each successor is terminal (the goal reached, or the move failed: the fit, like the search,
    gives it no future): everything `fit-value` needs, so fitting never runs the simulator.
@@ -21,6 +28,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -43,6 +51,7 @@ LABELS_KIND = "footstep_labels"
 HAND_KIND = "footstep_hand_labels"
 PROGRESS_HEURISTIC_WEIGHT = 50.0
 EDGE_GAP = 0.005  # m, foot centre before / after a box face for the `edge` rule
+OVERREACH_DX = 0.10  # m from the nominal position: the shortest `overreach` stride
 DY_VARIANTS = (-0.015, 0.0, 0.015)
 
 
@@ -90,9 +99,11 @@ def suboptimal_actions(mdp: FootstepMDP, state: PlanState, best: FootAction) -> 
     rules: list[tuple[str, float, float]] = []
     for dy in DY_VARIANTS:
         rules += [("short", dx0 - 0.03, dy0 + dy), ("short", dx0 - 0.05, dy0 + dy)]
-        rules += [("backward", -0.03, dy0 + dy), ("backward", -0.05, dy0 + dy)]
-        rules += [("overreach", dx0 + 0.05, dy0 + dy), ("overreach", dx0 + 0.08, dy0 + dy)]
-    rules += [("destabilise", dx0, dy0 + 0.04 * side), ("destabilise", dx0, dy0 - 0.04 * side)]
+        rules += [("backward", -0.01, dy0 + dy), ("backward", -0.03, dy0 + dy), ("backward", -0.05, dy0 + dy)]
+        rules += [("overreach", max(dx0 + 0.05, OVERREACH_DX), dy0 + dy),
+                  ("overreach", max(dx0 + 0.08, OVERREACH_DX + 0.03), dy0 + dy)]
+    for sideways in (0.03, 0.045):
+        rules += [("destabilise", dx0, dy0 + sideways * side), ("destabilise", dx0, dy0 - sideways * side)]
     face = _face_ahead(mdp, state, best)
     if face is not None:
         nominal_x = mdp.nominal_position(state, state.next_foot)[0]
@@ -139,15 +150,24 @@ def label_footsteps(
     width: int = 10,
     hand_steps: list[tuple[float, float]] | None = None,
     on_progress: Callable[[str], None] | None = None,
+    demo_max_stride: float | None = None,
 ) -> list[LabelledState]:
-    """The demonstration and its suboptimal alternatives, all simulated."""
+    """The demonstration and its suboptimal alternatives, all simulated. `demo_max_stride` (m):
+    the searched demonstration uses only placements with dx up to it (None: every placement of
+    `settings`); the alternatives are simulated with `settings` either way."""
     executor = executor or SerialExecutor()
     say = on_progress or (lambda _msg: None)
     mdp = FootstepMDP(terrain, params, settings)
     try:
         if hand_steps is None:
             say("searching for a demonstration (beam search on progress)")
-            found = plan_footsteps(terrain, params, progress_heuristic, executor, width=width, settings=settings)
+            demo_settings = settings
+            if demo_max_stride is not None:
+                strides = tuple(dx for dx in settings.stride_dx if dx <= demo_max_stride + 1e-12)
+                if not strides:
+                    raise ConfigError("<command line>", "--demo-max-stride", f"at least the shortest stride {min(settings.stride_dx)} m")
+                demo_settings = dataclasses.replace(settings, stride_dx=strides)
+            found = plan_footsteps(terrain, params, progress_heuristic, executor, width=width, settings=demo_settings)
             if not found.success:
                 raise ConfigError(terrain.path, "<terrain>", "a terrain on which the progress-only beam search finds a climb")
             transitions = list(found.best.transitions)

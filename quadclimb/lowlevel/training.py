@@ -184,6 +184,7 @@ class EvaluationSummary:
     mean_reward: float
     by_status: dict[str, int]
     failures: list[tuple[str, int, str]]  # (task, scenario seed, status)
+    by_obstacle: dict[str, tuple[int, int]]  # terrain file stem -> (moves reached, rollouts)
 
 
 def evaluate_params(
@@ -200,6 +201,12 @@ def evaluate_params(
     by_status: dict[str, int] = {}
     for r in results:
         by_status[r.status] = by_status.get(r.status, 0) + 1
+    # Held-out success per obstacle: which test obstacles the controller generalises to.
+    obstacle_of = {t.name: t.obstacle.stem for t in tasks}
+    by_obstacle: dict[str, tuple[int, int]] = {}
+    for r in results:
+        reached, total = by_obstacle.get(obstacle_of[r.task], (0, 0))
+        by_obstacle[obstacle_of[r.task]] = (reached + (r.status == "reached"), total + 1)
     return EvaluationSummary(
         tasks=len(tasks),
         scenarios=scenarios,
@@ -207,4 +214,5 @@ def evaluate_params(
         mean_reward=objective(results),
         by_status=dict(sorted(by_status.items())),
         failures=[(r.task, r.scenario_seed, r.status) for r in results if r.status != "reached"],
+        by_obstacle=dict(sorted(by_obstacle.items())),
     )

@@ -26,7 +26,12 @@ units (one footstep's reward); V̂, δ, margins and Bellman residuals are in rew
 Data (footnote 8): the m tuples (s_i, a*_i, a_i) share states — the paper has 400 tuples over 16
 distinct states. Tuples with the same `state_id` must carry the same φ(s), φ(F(s, a*)) and R*;
 the Bellman term sums over distinct states only (`ValueDataset.distinct`), so a state with 40
-labelled alternatives does not count 40 times in the Bellman error.
+labelled alternatives does not count 40 times in the Bellman error. A tuple whose two successors
+are both terminal (the last labelled state: a* reaches the goal, and so does the alternative, or
+it fails) has the margin R* - R whatever θ is (`ValueDataset.fixed_by_reward`): the QP's δ is
+taken over the other tuples only, since such a pair would otherwise fix δ for every θ (on the
+2.6 cm labels, three alternatives reach the goal with more reward than a*; δ was -2.03 at every
+α and β). Its margin is still reported, and counted as held only when R* > R.
 
 Feature standardisation (`standardize=True`, the default). The features differ in scale by
 orders of magnitude (a distance to the goal of 0.3 m, a foot-height spread of 0.005 m, a support
@@ -65,7 +70,7 @@ Files: `save_value` / `load_value` write and read a `value_weights` YAML artifac
     weights: {cg_goal_distance: -3.1, ...}      # feature order, raw-feature weights
     scale: {cg_goal_distance: 0.05, ...}        # the standardisation divisors used
     diagnostics: {status: optimal, n_tuples: 400, n_satisfied: 400, bellman_rmse: 0.01}
-    info: {solver: CLARABEL, solve_time_s: 0.01, ...}
+    info: {feature_scaling: "standardised: ...", solver: CLARABEL, solve_time_s: 0.01, ...}
 """
 from quadclimb.highlevel.value.dataset import (
     BellmanRows,

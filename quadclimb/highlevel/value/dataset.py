@@ -169,6 +169,12 @@ class ValueDataset:
         """(m, F) the same for F(s_i, a_i)."""
         return np.where(self.done_sub[:, None], 0.0, self.phi_next_sub)
 
+    @property
+    def fixed_by_reward(self) -> np.ndarray:
+        """(m,) bool: both successors terminal, so the margin is R*_i - R_i whatever θ is (no
+        value function can order such a pair; the QP leaves it out of δ)."""
+        return self.done_opt & self.done_sub
+
     def distinct(self) -> BellmanRows:
         """The per-state rows of the Bellman term (footnote 8: distinct s_i only), sorted by id."""
         ids, first = np.unique(self.state_id, return_index=True)

@@ -64,6 +64,12 @@ def _count_satisfied(margins: np.ndarray, delta: float) -> int:
     return int(np.count_nonzero((margins >= delta - MARGIN_TOL) & (margins > 0.0)))
 
 
+def _free(data: ValueDataset) -> np.ndarray:
+    """(m,) bool: the tuples whose margin θ can change (all of them if none can)."""
+    free = ~data.fixed_by_reward
+    return free if free.any() else np.ones(data.m, dtype=bool)
+
+
 @dataclass(frozen=True, eq=False)
 class ValueFit:
     """A fitted linear value function V̂(s) = θᵀφ(s) and how it was obtained.
@@ -165,12 +171,14 @@ def _fit_from_theta(
     if data is None:
         return ValueFit(theta, scale, method, alpha, beta, gamma, None, None, 0, None, None, status, info)
     margins = margins_for(theta, data, gamma)
+    free = _free(data)
     if delta is None:
-        delta = float(margins.min())
+        delta = float(margins[free].min())
     rmse = float(np.sqrt(np.mean(bellman_residuals(theta, data, gamma) ** 2)))
+    held = _count_satisfied(margins[free], delta) + int(np.count_nonzero(margins[~free] > 0.0))
+    info = {**info, "n_fixed_by_reward": int(np.count_nonzero(~free))}
     return ValueFit(
-        theta, scale, method, alpha, beta, gamma, float(delta), margins, data.m,
-        _count_satisfied(margins, delta), rmse, status, info,
+        theta, scale, method, alpha, beta, gamma, float(delta), margins, data.m, held, rmse, status, info,
     )  # fmt: skip
 
 
@@ -222,7 +230,8 @@ class ValueQP:
         # Bellman residual per distinct state, through a variable so beta * sum_squares stays DPP.
         self.residual = cp.Variable(rows.r_opt.size, name="bellman_residual")
 
-        margin_lhs = reward_gap + self.gamma * (diff_next @ self.theta_z)
+        free = _free(data)
+        margin_lhs = reward_gap[free] + self.gamma * (diff_next[free] @ self.theta_z)
         v_s = (rows.phi_s / self.scale) @ self.theta_z  # V̂(s) per distinct state
         v_next = (rows.future_next_opt / self.scale) @ self.theta_z  # V̂(F(s, a*)), 0 past a terminal one
         constraints = [

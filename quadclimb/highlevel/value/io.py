@@ -63,8 +63,16 @@ def value_fit_to_dict(fit: ValueFit, feature_names: Sequence[str]) -> dict[str, 
             "n_satisfied": None if fit.n_satisfied is None else int(fit.n_satisfied),
             "bellman_rmse": None if fit.bellman_rmse is None else float(fit.bellman_rmse),
         },
-        "info": {str(k): _plain_scalar(v) for k, v in fit.info.items()},
+        "info": {"feature_scaling": _feature_scaling(fit), **{str(k): _plain_scalar(v) for k, v in fit.info.items()}},
     }
+
+
+def _feature_scaling(fit: ValueFit) -> str:
+    """What `scale` means, in the file itself (quadclimb.highlevel.value, "Feature standardisation")."""
+    if np.all(fit.scale == 1.0):
+        return "none: the fit used the raw features"
+    return ("standardised: the fit solved for theta_z on z = phi / scale (the ridge term penalises theta_z); "
+            "weights = theta_z / scale apply to the raw features, V = weights . phi")
 
 
 def _exact_keys(d: Any, keys: Sequence[str], source: str | Path, where: str) -> Mapping[str, Any]:
