@@ -47,6 +47,7 @@ from quadclimb.experiments.report import write_report
 from quadclimb.experiments.runner import SuiteRun
 from quadclimb.experiments.suites import load_suite
 from quadclimb.highlevel.commands import planner_settings, run_fit_value, run_label_footsteps, run_plan
+from quadclimb.highlevel.execute import ExecuteSettings, run_execute
 from quadclimb.highlevel.replay import format_report, replay_plan_file
 from quadclimb.highlevel.value import ValueFitError
 from quadclimb.lowlevel.inspect import describe_outcome, run_single_move
@@ -535,6 +536,68 @@ def replay(
         except MediaDependencyError as error:
             raise ConfigError("<command line>", "--mp4", str(error)) from None
     typer.echo(format_report(result))
+    if not result.success:
+        raise typer.Exit(EXIT_FAILED)
+
+
+@app.command("execute")
+def execute_command(
+    ctx: typer.Context,
+    obstacle: ObstacleOption,
+    noise: Annotated[str, typer.Option(help="Noise level: a name (none, mild, hard) or a noise file (configs/noise/*.yaml).")],
+    seed: Annotated[int, typer.Option(help="Seed of every draw of the noisy world.", min=0)],
+    params: ParamsOption = None,
+    value: Annotated[Path, typer.Option(help="Value weights from fit-value.", show_default=_shipped(DEFAULT_VALUE))] = DEFAULT_VALUE,
+    plan: Annotated[
+        Optional[Path], typer.Option("--plan", help="A nominal plan.json of this obstacle to follow (default: plan first).")
+    ] = None,
+    beam_width: BeamWidthOption = ExecuteSettings.plan_width,
+    replan_width: Annotated[int, typer.Option(help="Beam width of a replan.", min=1)] = ExecuteSettings.replan_width,
+    replan_horizon: Annotated[int, typer.Option(help="Footsteps a replan searches ahead.", min=1)] = ExecuteSettings.replan_horizon,
+    workers: WorkersOption = DEFAULT_WORKERS,
+    backend: BackendOption = Backend.local,
+    ray_address: RayAddressOption = None,
+    out: OutOption = None,
+    gif: GifOption = None,
+    quiet: QuietOption = False,
+) -> None:
+    """Climb closed-loop in a noisy world: the controller on the state estimate every control
+    step, the next footstep from the estimated state reached (follow the plan, replan on drift
+    or a failed move).
+
+    --out is the run directory (default runs/execute-<obstacle>-<noise>-seed<seed>/), with
+    execution.json, trajectory.npz and summary.md rewritten after every footstep; --gif renders
+    the run with the planned footholds drawn (green: the nominal plan, orange: a replan). Exit 1
+    when the robot does not climb (a fall, with its kind), 130 when interrupted (the footsteps
+    done are kept)."""
+    settings = ExecuteSettings(plan_width=beam_width, replan_width=replan_width, replan_horizon=replan_horizon)
+    with interruptible("no execution record written (the run had not started)"), bad_input_exits():
+        with progress_bars(quiet) as bars, _executor(ctx, workers, backend, ray_address) as executor:
+            steps = bars.add("footsteps", total=settings.max_moves)
+            result = run_execute(
+                obstacle,
+                noise,
+                seed,
+                params or _default_params(),
+                value,
+                _command_line(ctx, executor),
+                executor,
+                out=out,
+                gif=gif,
+                plan_json=plan,
+                settings=settings,
+                on_depth=lambda depth, beam, best: steps.note(plan=f"nominal plan depth {depth}"),
+                on_footstep=lambda run: steps.update(completed=len(run.footsteps)),
+            )
+    t = result.record["totals"]
+    verdict = "climbed" if result.success else f"did not climb ({result.failure_kind})"
+    typer.echo(
+        f"{verdict}: {t['footsteps']} footsteps ({t['footsteps_reached']} reached), {t['replans']} replans, "
+        f"{t['sim_time_s']:.1f} s simulated, {result.wall_s:.1f} s wall of which {t['planning_wall_s']:.1f} s planning"
+    )
+    for reason in result.reasons:
+        typer.echo(f"  - {reason}")
+    typer.echo(f"wrote {result.out_dir}" + ("" if gif is None else f" and {gif}"))
     if not result.success:
         raise typer.Exit(EXIT_FAILED)
 

@@ -34,7 +34,7 @@ from quadclimb.highlevel.planner import PlanResult
 from quadclimb.lowlevel.params import ControllerParams
 from quadclimb.robot import N_JOINTS, PACKAGE_ROOT, load_robot
 from quadclimb.schema import ConfigError
-from quadclimb.sim import CompactState, SimSettings
+from quadclimb.sim import CompactState, SimSettings, quaternions_from_rpy
 
 PLAN_KIND = "footstep_plan"
 
@@ -74,6 +74,10 @@ TRAJECTORY_SHAPES: dict[str, tuple[int | str, ...]] = {
     "foot_friction": (),
     "terrain_friction": (),
     "link_friction": (),
+}
+# Arrays of newer plans, checked when present: plans written before them still load.
+OPTIONAL_TRAJECTORY_SHAPES: dict[str, tuple[int | str, ...]] = {
+    "base_quat": ("N", 4),  # xyzw, measured after each control row (DESIGN.md "Artifacts")
 }
 # npz scalar -> sim.SimSettings field; the other SimSettings fields keep their defaults.
 SIM_SETTING_ARRAYS = {
@@ -216,7 +220,8 @@ def _check_payload(path: Path, doc: dict[str, Any]) -> None:
 
 def _check_arrays(npz: Path, arrays: dict[str, np.ndarray]) -> None:
     n = arrays["q_target"].shape[0] if arrays["q_target"].ndim == 2 else None
-    for key, spec in TRAJECTORY_SHAPES.items():
+    optional = {k: spec for k, spec in OPTIONAL_TRAJECTORY_SHAPES.items() if k in arrays}
+    for key, spec in {**TRAJECTORY_SHAPES, **optional}.items():
         a = arrays[key]
         shape = tuple(n if d == "N" else d for d in spec)
         if a.shape != shape:
@@ -376,6 +381,7 @@ def trajectory_arrays(result: PlanResult, world_settings, terrain_friction: floa
     q_target = np.concatenate([o.targets for o in outcomes]) if outcomes else empty12
     base_pos = np.concatenate([o.base_positions for o in outcomes]) if outcomes else np.zeros((0, 3))
     q = np.concatenate([o.joint_positions for o in outcomes]) if outcomes else empty12
+    rpy = np.concatenate([o.body_rpy for o in outcomes]) if outcomes else np.zeros((0, 3))
     index = np.concatenate([np.full(o.control_steps, k) for k, o in enumerate(outcomes)]) if outcomes else np.zeros(0, int)
     s = world_settings
     return {
@@ -389,6 +395,7 @@ def trajectory_arrays(result: PlanResult, world_settings, terrain_friction: floa
         "targets0": root.targets,
         "q_target": q_target,
         "base_pos": base_pos,
+        "base_quat": quaternions_from_rpy(rpy),
         "q": q,
         "footstep_index": index.astype(np.int64),
         "sim_timestep": np.float64(s.timestep),

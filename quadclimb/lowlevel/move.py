@@ -78,6 +78,10 @@ class MoveLimits:
     slip_tolerance: float = 0.010  # m, drift of any support foot from its start
     explode_speed: float = 5.0  # m/s of the body: beyond this the simulation has blown up
     early_ends: EarlyEnds | None = None
+    # m of vertical error the reached test forgives before `goal_tolerance` counts it: a foot
+    # aimed below a mapped surface that is uncertain by this much (closed-loop execution). 0 (the
+    # default) is the plain distance to the goal.
+    vertical_slack: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -156,6 +160,16 @@ class FootMove:
     are clipped to the joint limits and sent with the servo noise drawn from `rng`; one control
     step of the simulator; then the state is measured and the move's end checked (module
     docstring). `status` is None while the move goes on, then "reached" or a failure kind.
+
+    What the controller sees (closed-loop execution in a noisy world, issue 12): `observe`, if
+    given, turns the world's measured Ω (18,) into the state the controller works from (a state
+    estimate: `scenarios.estimate_state`), every control step; `terrain_model` is the terrain
+    the controller believes in (nearest points, face distances; the planner's file) when the
+    world's boxes are elsewhere. The controller's decisions (its direction, the support margin,
+    the foot reaching its goal, the early ends' progress and support) then come from the
+    observation, while the safety monitor (a fall, a non-foot touch, a support foot slipping, a
+    blown-up simulation) judges the world's true state, and the recorded trajectory is the true
+    one. With neither (the default) the move is bit for bit what it always was.
     """
 
     def __init__(
@@ -168,20 +182,27 @@ class FootMove:
         settings: ControllerSettings = ControllerSettings(),
         limits: MoveLimits = MoveLimits(),
         servo_noise_std: float = 0.0,
+        observe: Callable[[np.ndarray], np.ndarray] | None = None,
+        terrain_model: Terrain | None = None,
     ) -> None:
         self.world, self.foot, self.settings, self.limits = world, foot, settings, limits
         self.goal = np.asarray(goal, dtype=float)
         self.rng, self.servo_noise_std = rng, servo_noise_std
+        self.observe = observe
+        self.terrain = world.terrain if terrain_model is None else terrain_model
         self.kin = get_kinematics(world.robot)
         self.support = [j for j in range(4) if j != foot]
-        self.omega = world.omega()
+        measured = world.omega()
+        self.omega = measured if observe is None else observe(measured)
         # One kinematics pass and one nearest-point query per control step, shared by the checks
         # and the next controller step.
         self.fk = self.kin.fk_and_jacobians(self.omega, with_cg=True)
         self.feet_start = self.fk[0]
-        self._support_start = self.feet_start[self.support]
-        self.nearest = world.terrain.nearest_points_single(self.feet_start[foot])
-        self.controller = FootController(self.kin, world.terrain, params, foot, self.goal, self.feet_start, settings)
+        # The slip check's reference: where the support feet truly are.
+        true_feet = self.feet_start if observe is None else self.kin.foot_positions(measured)
+        self._support_start = true_feet[self.support]
+        self.nearest = self.terrain.nearest_points_single(self.feet_start[foot])
+        self.controller = FootController(self.kin, self.terrain, params, foot, self.goal, self.feet_start, settings)
         self.control_dt = world.settings.timestep * world.settings.steps_per_control
         self.max_steps = int(round(limits.max_duration / self.control_dt))
         self.max_delta = world.robot.max_velocity * self.control_dt  # rad per control step: servo speed
@@ -211,7 +232,7 @@ class FootMove:
             self._tipping = math.radians(e.tipping_deg)
             self._best_error = np.empty(self.max_steps)  # best foot distance to the goal so far
             self._unsupported_run = self._face_run = 0
-            self._tilt = max(abs(float(self.omega[3])), abs(float(self.omega[4])))
+            self._tilt = max(abs(float(measured[3])), abs(float(measured[4])))
 
     def policy_delta(self) -> np.ndarray:
         """The potential-field controller's increment of the 12 servo targets for the current
@@ -263,20 +284,22 @@ class FootMove:
         self._margins[k] = xi
         self._xi = None
 
-        omega = self.omega = world.omega()
-        self._measured[k] = omega
+        measured = world.omega()  # the true state: the safety checks and the record
+        self._measured[k] = measured
         velocity = world.base_velocity()
-        if not np.isfinite(omega).all() or float(velocity @ velocity) > self._explode_speed_sq:
+        if not np.isfinite(measured).all() or float(velocity @ velocity) > self._explode_speed_sq:
             self.status = "numerical"
             return self.status
+        omega = self.omega = measured if self.observe is None else self.observe(measured)
         self.fk = self.kin.fk_and_jacobians(omega, with_cg=True)
         feet = self.fk[0]
         u = feet[self.foot]
         to_goal = u - self.goal
         self.foot_error = math.sqrt(float(to_goal @ to_goal))
-        drift = feet[self.support] - self._support_start
+        true_feet = feet if self.observe is None else self.kin.foot_positions(measured)
+        drift = true_feet[self.support] - self._support_start
         self.max_drift = max(self.max_drift, math.sqrt(float(np.einsum("ij,ij->i", drift, drift).max())))
-        terrain = world.terrain
+        terrain = self.terrain
         self.nearest = terrain.nearest_points_single(u)
         face = vertical_face_distance(terrain, u, world.robot.foot_radius, self.nearest)
         self.min_face = min(self.min_face, face)
@@ -286,21 +309,31 @@ class FootMove:
         self._foot_touching[k] = touching
         if contacts.non_foot_links:
             self.status = "non_foot_contact"
-        elif abs(omega[3]) > self._tip or abs(omega[4]) > self._tip:
+        elif abs(measured[3]) > self._tip or abs(measured[4]) > self._tip:
             self.status = "tip_over"
         elif self.max_drift > limits.slip_tolerance:
             self.status = "support_slip"
-        elif self.foot_error < limits.goal_tolerance and touching:
+        elif self._reach_error(to_goal) < limits.goal_tolerance and touching:
             self._settled += 1
             if self._settled >= limits.settle_control_steps:
                 self.status = "reached"
         else:
             self._settled = 0
         if self.status is None and self._early is not None:
-            self.status = self._early_end(k, xi, omega, face, touching)
+            self.status = self._early_end(k, xi, measured, face, touching)
         if self.status is None and self.steps >= self.max_steps:
             self.status = "time_limit"
         return self.status
+
+    def _reach_error(self, to_goal: np.ndarray) -> float:
+        """m, what the reached test compares with `goal_tolerance`: the foot error, less the
+        limits' `vertical_slack` of its vertical part."""
+        slack = self.limits.vertical_slack
+        if slack <= 0.0:
+            return self.foot_error
+        dx, dy, dz = to_goal.tolist()
+        dz = max(0.0, abs(dz) - slack)
+        return math.sqrt(dx * dx + dy * dy + dz * dz)
 
     def _early_end(self, k: int, xi: float, omega: np.ndarray, face: float, foot_touching: bool) -> str | None:
         """The `EarlyEnds` kind that ends the move at control step `k`, or None."""
@@ -338,7 +371,7 @@ class FootMove:
         `stalled`) are replayed over the steps done; None if one would have ended the move there
         (run that goal from the start instead). Noise-free moves only: with servo noise the
         copies would share the noise generator."""
-        if self.servo_noise_std > 0.0:
+        if self.servo_noise_std > 0.0 or self.observe is not None:
             raise ValueError("fork() needs a noise-free move (the copies would share the noise generator)")
         if self.status in ("reached", "stalled"):
             return None  # ended by this move's own goal: another goal may not have ended there
@@ -403,6 +436,8 @@ def move_foot(
     weights: RewardWeights = RewardWeights(),
     servo_noise_std: float = 0.0,
     on_control_step: Callable[[World], None] | None = None,
+    observe: Callable[[np.ndarray], np.ndarray] | None = None,
+    terrain_model: Terrain | None = None,
 ) -> MoveOutcome:
     """Move `foot` (0..3: LF, RF, LR, RR) to `goal` (3,) m, world frame (the foot centre, so
     terrain height + foot radius for a foot on the ground), keeping the other three still, with
@@ -410,8 +445,9 @@ def move_foot(
 
     `rng` draws the servo target noise (std `servo_noise_std` rad, added to the commanded
     targets, never accumulated) — the PEGASUS scenarios freeze it. `on_control_step(world)`, if
-    given, is called after each control step (rendering a GIF, logging)."""
-    move = FootMove(world, foot, goal, params, rng, settings, limits, servo_noise_std)
+    given, is called after each control step (rendering a GIF, logging). `observe` and
+    `terrain_model`: what the controller sees, as in `FootMove` (None: the world itself)."""
+    move = FootMove(world, foot, goal, params, rng, settings, limits, servo_noise_std, observe, terrain_model)
     while move.status is None:
         move._advance(move.policy_delta())  # already within the servo speed
         if on_control_step is not None:

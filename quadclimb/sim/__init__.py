@@ -49,6 +49,7 @@ Units: SI (m, kg, s, rad, N m) throughout; PyBullet quaternions are (x, y, z, w)
 from quadclimb.sim.render import Camera
 from quadclimb.sim.settings import STANDING_GAP, SimSettings
 from quadclimb.sim.state import CompactState, Contacts, Snapshot
-from quadclimb.sim.world import World
+from quadclimb.sim.world import World, quaternions_from_rpy, rpy_from_quaternion
 
-__all__ = ["Camera", "CompactState", "Contacts", "STANDING_GAP", "SimSettings", "Snapshot", "World"]
+__all__ = ["Camera", "CompactState", "Contacts", "STANDING_GAP", "SimSettings", "Snapshot", "World",
+           "quaternions_from_rpy", "rpy_from_quaternion"]

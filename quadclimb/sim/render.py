@@ -66,3 +66,20 @@ def render_image(client: int, camera: Camera, width: int = 480, height: int = 36
         physicsClientId=c,
     )
     return np.asarray(rgba, dtype=np.uint8).reshape(int(height), int(width), 4)[..., :3].copy()
+
+
+def add_marker(client: int, position: np.ndarray, radius: float = 0.006,
+               rgba: tuple[float, float, float, float] = (0.1, 0.8, 0.2, 1.0)) -> int:
+    """A small sphere drawn at `position` (3,) m for pictures (a planned foothold, say): a visual
+    shape only, with no collision shape and no mass, so it touches nothing and no contact or
+    motion of the simulation changes. Returns its body id (`remove_marker`). Add markers only
+    to a World that is not restored afterwards: a saved state does not know the new body."""
+    shape = pybullet.createVisualShape(pybullet.GEOM_SPHERE, radius=float(radius), rgbaColor=list(rgba),
+                                       physicsClientId=client)
+    return pybullet.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=-1, baseVisualShapeIndex=shape,
+                                    basePosition=[float(v) for v in position], physicsClientId=client)
+
+
+def remove_marker(client: int, body: int) -> None:
+    """Remove a marker `add_marker` made."""
+    pybullet.removeBody(body, physicsClientId=client)

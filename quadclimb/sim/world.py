@@ -36,6 +36,18 @@ def _disconnect(client: int) -> None:
         pass
 
 
+def quaternions_from_rpy(rpy: np.ndarray) -> np.ndarray:
+    """(N, 4) xyzw unit quaternions of (N, 3) roll, pitch, yaw rad (R = Rz Ry Rx), as PyBullet
+    converts them: the base orientation rows of a trajectory file."""
+    rpy = np.asarray(rpy, dtype=float).reshape(-1, 3)
+    return np.array([pybullet.getQuaternionFromEuler(row.tolist()) for row in rpy]).reshape(-1, 4)
+
+
+def rpy_from_quaternion(quat: np.ndarray) -> np.ndarray:
+    """(3,) roll, pitch, yaw rad of an xyzw quaternion (4,), as `World.omega` reads them."""
+    return np.array(pybullet.getEulerFromQuaternion([float(v) for v in np.asarray(quat).reshape(4)]))
+
+
 class World:
     """One PyBullet DIRECT client holding the ground, the terrain boxes and the robot.
 

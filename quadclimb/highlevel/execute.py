@@ -1,0 +1,897 @@
+"""`quadclimb execute`: closed-loop climbing in a noisy world (issue 12, paper footnote 11).
+
+The robot's world is not the planner's. A noise level (`scenarios.load_noise_level`) and a seed
+draw one `WorldNoise`; the robot's `World` is built from `perturbed_terrain` (every box a few mm
+off the file) and `apply_world_noise` changes its friction, masses and torque caps. Every servo
+target sent carries Gaussian noise from `noise.servo_rng()`.
+
+Low level, every control step: the single-foot controller works from `estimate_state` of the
+world's true Ω (the camera array and IMU of footnote 11, from `noise.estimate_rng()`) and from
+the planner's terrain file as its model of the terrain (`FootMove(observe=, terrain_model=)`).
+The safety monitor — a fall, a non-foot touch, a support foot slipping — judges the true world.
+
+High level, after every footstep: the state reached is estimated once and compared with the
+state the plan being followed predicted for that footstep. The robot follows the plan while the
+estimated feet stay within `ExecuteSettings.drift_tolerance_m` of the predicted ones, and
+replans — a beam search of width `replan_width` and depth `replan_horizon` from a copy of the
+estimated state placed in the planner's own noise-free world (`World.place_posture`, the
+estimated joints and the servo targets the robot holds) — when
+- `drift`: the estimate is farther than that from the prediction;
+- `move_failed`: a move failed and left the robot standing (a move that stalls, times out, runs
+  out of support or lets a support foot slip); the same foot is tried again from where it is;
+- `plan_exhausted`: the plan ran out before the goal (a receding-horizon plan does);
+- `goal_not_reached`: the plan ran out at the goal, but after resting on its last targets the
+  robot does not climb by DESIGN.md's rule (a foot a few mm short, say).
+A fall (`tip_over`, `non_foot_contact`, `numerical`) ends the run. Why this design, and the
+measurements behind its numbers, are in `docs/execution_format.md`.
+
+Success: `success.climb_failures` in the noisy world after the robot has rested
+`ExecuteSettings.rest_s` on its last servo targets (issue 12, item 3).
+
+Determinism: every random number comes from the seed's streams (`WorldNoise`), the moves run in
+this process, and the replans' expansions go through the executor as the planner's do
+(`planner.BeamExpander`), whose results do not depend on the number of workers: the same seed
+gives the same record with any `--workers`.
+
+Files (written atomically after every footstep, so an interrupted run keeps what it did):
+`execution.json` (kind `closed_loop_execution`), `trajectory.npz` (DESIGN.md's format from the
+noisy world, with every world setting a replay needs) and `summary.md`; the format is
+`docs/execution_format.md`. Units: SI (m, s, rad); quaternions xyzw.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections import Counter
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from quadclimb.artifacts import (
+    atomic_save_npz,
+    atomic_write_text,
+    display_path,
+    provenance,
+    sha256_file,
+    write_artifact,
+)
+from quadclimb.config import TerrainConfig, load_terrain, resolve_obstacle
+from quadclimb.highlevel.commands import planner_settings as command_planner_settings
+from quadclimb.highlevel.features import FEATURE_NAMES
+from quadclimb.highlevel.mdp import FootAction, FootstepMDP, PlannerSettings, PlanState
+from quadclimb.highlevel.plan_io import LoadedPlan, check_terrain, load_plan, write_plan
+from quadclimb.highlevel.planner import BeamExpander, plan_footsteps
+from quadclimb.highlevel.search import SearchInterrupted, beam_search
+from quadclimb.highlevel.value import load_value
+from quadclimb.kinematics import Kinematics, get_kinematics, stance_ik
+from quadclimb.lowlevel.move import FootMove, MoveLimits, MoveOutcome
+from quadclimb.lowlevel.params import ControllerParams, load_params
+from quadclimb.media import save_gif
+from quadclimb.parallel import Executor, SerialExecutor
+from quadclimb.robot import FOOT_INDEX, LEG_NAMES, load_robot, rpy_matrix
+from quadclimb.scenarios import (
+    NoiseLevel,
+    WorldNoise,
+    apply_world_noise,
+    draw_world_noise,
+    estimate_state,
+    load_noise_level,
+    perturbed_terrain,
+)
+from quadclimb.schema import ConfigError
+from quadclimb.sim import SimSettings, World, quaternions_from_rpy, rpy_from_quaternion
+from quadclimb.sim.render import add_marker, remove_marker
+from quadclimb.success import climb_failures
+
+EXECUTION_KIND = "closed_loop_execution"
+# Move ends after which the robot is down: the run is over (any other failure is replanned).
+FALL_KINDS = ("tip_over", "non_foot_contact", "numerical")
+# m: an estimated foot this close to the map's surface (or below it) is taken to stand on it when
+# a replan places the estimate in the planner's world; a raised foot is farther.
+STANDING_SNAP_M = 0.008
+
+
+@dataclass(frozen=True)
+class ExecuteSettings:
+    """How the closed loop follows, checks and replans (measured choices: docs/execution_format.md).
+
+    Attributes:
+        plan_width: beam width of the nominal plan made before the run when none is given
+            (`quadclimb plan`'s default, 10).
+        replan_width: beam width of a replan. 3 keeps a replan at a few seconds on 2 workers.
+        replan_horizon: footsteps a replan searches ahead (its `max_depth`); 4 is one crawl
+            cycle. A replan that does not reach the goal within it is followed to its end and
+            replanned again (`plan_exhausted`).
+        drift_tolerance_m: replan when an estimated foot is farther than this from where the
+            plan predicted it after the footstep. Lower replans on estimate noise alone (the
+            estimate of a foot is a few mm off at `mild`); higher lets the robot walk a plan
+            whose footholds no longer fit where it stands.
+        rest_s: s the robot rests on its last servo targets before success is judged (item 3).
+        recovery_rest_s: s it rests after a failed move before its state is estimated, so the
+            replan starts from a robot at rest as a placed state is.
+        touchdown_depth_m: how far below the mapped surface a foot aims (None: the noise
+            level's `terrain_error.max_height_offset_m`). A box of the robot's world may be that
+            much lower than the map; aimed at the map's surface, the foot would stop in the air
+            above it and the move would never be reached (it stalls).
+        touchdown_slack_m: vertical error a reached foot is forgiven (`MoveLimits.vertical_slack`;
+            None: twice the level's height error, since a foot aimed that deep touches a surface
+            anywhere from the aimed height to twice the error above it). The horizontal error
+            keeps the planner's 4 mm tolerance: with 4 mm + twice the error on the whole
+            distance, feet landed 10-17 mm from their targets at `mild` and the plan drifted.
+        absolute_weight: how far the leg odometry's planted feet move before each move toward
+            where the absolute readings of the move before put them, on average (`LegOdometry`);
+            0 (the default) is odometry alone between rests, re-planted from the averaged
+            readings of each rest. Measured on step4cm at `mild` (seeds 2-4, one nominal plan):
+            0 climbed 2 of 3, 0.5 none of 2, 1 none of 3: the correction before a move shifts
+            the believed feet by a few mm at once, and the move after it slipped within 0.2 s.
+        settle_control_steps: consecutive control steps a foot must touch within the goal
+            tolerance for its move to be reached (`MoveLimits.settle_control_steps`). More
+            keeps the targets building after touchdown: 5 made 3 of 4 first moves of step4cm
+            slip at `mild`, against none with the planner's 1.
+        slip_tolerance_m: the safety monitor's limit on a support foot's drift in a move
+            (`MoveLimits.slip_tolerance`; the planner's is 1 cm).
+        max_moves: moves attempted (reached or failed) before the run gives up.
+        frame_every: control steps between GIF frames (with a GIF).
+    """
+
+    plan_width: int = 10
+    replan_width: int = 3
+    replan_horizon: int = 4
+    drift_tolerance_m: float = 0.010
+    rest_s: float = 0.5
+    recovery_rest_s: float = 0.25
+    touchdown_depth_m: float | None = None
+    touchdown_slack_m: float | None = None
+    absolute_weight: float = 0.0
+    settle_control_steps: int = 1
+    slip_tolerance_m: float = 0.015
+    max_moves: int = 40
+    frame_every: int = 8
+
+    def __post_init__(self) -> None:
+        for name in ("plan_width", "replan_width", "replan_horizon", "max_moves", "frame_every", "settle_control_steps"):
+            if int(getattr(self, name)) < 1:
+                raise ValueError(f"{name} must be >= 1, got {getattr(self, name)!r}")
+        for name in ("drift_tolerance_m", "rest_s", "recovery_rest_s", "slip_tolerance_m"):
+            if not getattr(self, name) >= 0.0:
+                raise ValueError(f"{name} must be >= 0, got {getattr(self, name)!r}")
+        if not 0.0 <= self.absolute_weight <= 1.0:
+            raise ValueError(f"absolute_weight must be in [0, 1], got {self.absolute_weight!r}")
+
+
+class LegOdometry:
+    """The robot's state estimator: leg odometry anchored on the planted feet, corrected before
+    each move by the absolute sensors' readings of the move before.
+
+    Every call takes one reading of the sensors (`scenarios.estimate_state`: body position and
+    orientation from the camera array and IMU, joints from the encoders) and keeps its joints;
+    the body pose is the one that puts the support feet, through the encoders, where they were
+    planted (`anchors`, (4, 3) m), by `iterations` Gauss-Newton steps on the 9 support-foot
+    coordinates from the last pose. Planted feet do not move, so the pose is nearly as precise
+    as the encoders and does not scatter from one control step to the next as the raw readings
+    do (2 mm and 0.5 deg at `mild`). Fed the raw readings, the controller's support-foot
+    potential chased their scatter until a support foot slipped; an exponential filter of them
+    lagged, and its lag alone made moves slip at `none` (docs/execution_format.md).
+
+    Feet creep a few mm per move and slip, which the odometry cannot see, so each call also
+    records where the reading puts the feet against where the odometry has them; before each
+    move (`start_move`) the anchors move `absolute_weight` of the way toward the mean of those
+    offsets over the move before (a hundred readings or so: their scatter averages out). While
+    the robot rests (at the start, after a failed move, before the verdict) `replant` puts the
+    estimate and the anchors where the mean of the rest's readings says. With perfect sensors
+    (every sigma 0, as at `none`) the estimate is the reading itself.
+    """
+
+    def __init__(self, level: NoiseLevel, rng: np.random.Generator, kin: Kinematics, absolute_weight: float,
+                 iterations: int = 2):
+        self.level, self.rng, self.kin = level, rng, kin
+        self.absolute_weight, self.iterations = float(absolute_weight), int(iterations)
+        self.state: np.ndarray | None = None  # (18,) the last estimate
+        self.anchors: np.ndarray | None = None  # (4, 3) m, where the planted feet are believed to be
+        self.support = [0, 1, 2, 3]
+        self._offset_sum = np.zeros((4, 3))  # m, readings' feet minus the odometry's, summed
+        self._offsets = 0
+
+    def reading(self, measured: np.ndarray) -> np.ndarray:
+        """One reading of the sensors for the true Ω `measured` (18,)."""
+        return estimate_state(self.level, measured, self.rng)
+
+    def replant(self, readings: np.ndarray) -> None:
+        """The estimate and every anchor from the mean of readings (n, 18) taken at rest."""
+        self.state = np.mean(np.asarray(readings, dtype=float).reshape(-1, 18), axis=0)
+        self.anchors = self.kin.foot_positions(self.state)
+        self._offset_sum[:], self._offsets = 0.0, 0
+
+    def start_move(self, support: list[int]) -> None:
+        """Before a move of the foot not in `support`: every foot where the odometry has it now,
+        corrected by the readings of the move before (class docstring)."""
+        if self.state is None:
+            raise RuntimeError("the odometry has no state yet: replant it from readings at rest first")
+        self.anchors = self.kin.foot_positions(self.state)
+        if self._offsets:
+            self.anchors = self.anchors + self.absolute_weight * self._offset_sum / self._offsets
+        self._offset_sum[:], self._offsets = 0.0, 0
+        self.support = list(support)
+
+    def __call__(self, measured: np.ndarray) -> np.ndarray:
+        """The estimate (18,) after one more reading of the true Ω `measured`."""
+        reading = self.reading(measured)
+        if self.state is None:
+            raise RuntimeError("the odometry has no state yet: replant it from readings at rest first")
+        if not self.level.estimate_sigmas.any():  # perfect sensors (`none`): nothing to fuse
+            self.state = reading
+            return reading.copy()
+        omega = np.concatenate([self.state[:6], reading[6:]])
+        for _ in range(self.iterations):
+            feet, jac = self.kin.fk_and_jacobians(omega)[:2]
+            residual = (feet[self.support] - self.anchors[self.support]).reshape(-1)
+            base_jacobian = jac[self.support][:, :, :6].reshape(-1, 6)
+            omega[:6] -= np.linalg.lstsq(base_jacobian, residual, rcond=None)[0]
+        self.state = omega
+        self._offset_sum += self.kin.foot_positions(reading) - self.kin.foot_positions(omega)
+        self._offsets += 1
+        return omega.copy()
+
+
+@dataclass(frozen=True)
+class PlannedStep:
+    """One placement of the plan being followed and what the plan predicted after it: the body
+    position (3,) m and, when the plan knows the orientation, the four feet (4, 3) m (neither
+    for a placement whose move failed in the planner's world)."""
+
+    action: FootAction
+    base_pos: np.ndarray | None
+    feet: np.ndarray | None
+    source: str  # "plan" (the nominal plan) or "replan"
+
+
+class ExecutionInterrupted(KeyboardInterrupt):
+    """Ctrl-C (or SIGTERM made one) during `execute`: the record of the footsteps done is on
+    disk; `kept` says where (the line the CLI prints)."""
+
+    def __init__(self, kept: str):
+        super().__init__("execution interrupted")
+        self.kept = kept
+
+
+@dataclass
+class ExecutionResult:
+    success: bool
+    failure_kind: str | None  # None on a climb, else e.g. "fall:tip_over", "not_climbed", "stuck"
+    reasons: list[str]  # climb_failures after the final rest, or what ended the run
+    record: dict[str, Any]  # the execution.json payload
+    out_dir: Path
+    wall_s: float
+
+
+@dataclass
+class _Trajectory:
+    """The rows of the noisy world's trajectory, one per control step, as they are run."""
+
+    targets: list[np.ndarray] = field(default_factory=list)
+    base_pos: list[np.ndarray] = field(default_factory=list)
+    rpy: list[np.ndarray] = field(default_factory=list)
+    q: list[np.ndarray] = field(default_factory=list)
+    footstep: list[np.ndarray] = field(default_factory=list)
+
+    @property
+    def rows(self) -> int:
+        return sum(len(t) for t in self.footstep)
+
+    def add(self, targets: np.ndarray, measured: np.ndarray, footstep: int) -> None:
+        """Rows of sent targets (n, 12) and measured Ω (n, 18) belonging to `footstep` (-1: a rest)."""
+        self.targets.append(np.asarray(targets, dtype=float).reshape(-1, 12))
+        measured = np.asarray(measured, dtype=float).reshape(-1, 18)
+        self.base_pos.append(measured[:, :3])
+        self.rpy.append(measured[:, 3:6])
+        self.q.append(measured[:, 6:])
+        self.footstep.append(np.full(len(measured), footstep, dtype=np.int64))
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        def rows(parts: list[np.ndarray], width: int) -> np.ndarray:
+            return np.concatenate(parts) if parts else np.zeros((0, width))
+
+        return {
+            "q_target": rows(self.targets, 12),
+            "base_pos": rows(self.base_pos, 3),
+            "base_quat": quaternions_from_rpy(rows(self.rpy, 3)),
+            "q": rows(self.q, 12),
+            "footstep_index": np.concatenate(self.footstep) if self.footstep else np.zeros(0, dtype=np.int64),
+        }
+
+
+def nominal_steps_of_result(transitions, source: str) -> list[PlannedStep]:
+    """The placements of a search path (planner transitions) with their predicted states."""
+    return [PlannedStep(t.action, t.state.omega[:3].copy(), t.state.feet.copy(), source) for t in transitions]
+
+
+def nominal_steps_of_plan(plan: LoadedPlan) -> list[PlannedStep]:
+    """The placements of a plan file, each with the state its trajectory measured at the end of
+    the footstep (the feet from the recorded orientation, when the plan has `base_quat` rows)."""
+    kin = get_kinematics(load_robot())
+    a = plan.arrays
+    steps = []
+    for info, (_, stop) in zip(plan.document["footsteps"], plan.footstep_rows):
+        action = FootAction(int(info["action_index"]), FOOT_INDEX[info["foot"]], tuple(info["offset"]), tuple(info["target"]))
+        last = stop - 1
+        base = np.array(a["base_pos"][last], dtype=float)
+        feet = None
+        if "base_quat" in a and last >= 0:
+            omega = np.concatenate([base, rpy_from_quaternion(a["base_quat"][last]), a["q"][last]])
+            feet = kin.foot_positions(omega)
+        steps.append(PlannedStep(action, base, feet, "plan"))
+    return steps
+
+
+def _plain_float(value: float) -> float | None:
+    """JSON has no infinity: a distance never measured (inf) is recorded as null."""
+    return float(value) if math.isfinite(value) else None
+
+
+class ClosedLoopRun:
+    """One closed-loop execution in progress (what `execute` runs): the robot's noisy world, the
+    planner's world for replans, the trajectory and the record so far."""
+
+    def __init__(
+        self,
+        terrain: TerrainConfig,
+        params: ControllerParams,
+        value: Callable[[np.ndarray], np.ndarray],
+        level: NoiseLevel,
+        seed: int,
+        planner_settings: PlannerSettings,
+        settings: ExecuteSettings,
+        executor: Executor,
+        out_dir: Path,
+        prov: dict[str, Any],
+        gif: Path | None = None,
+    ):
+        self.cfg, self.params, self.value, self.level = terrain, params, value, level
+        self.settings, self.planner_settings, self.executor = settings, planner_settings, executor
+        self.out_dir, self.prov, self.gif = Path(out_dir), prov, gif
+        self.noise: WorldNoise = draw_world_noise(level, seed, terrain)
+        self.robot_terrain = perturbed_terrain(terrain, self.noise)
+        self.world = World(self.robot_terrain)
+        apply_world_noise(self.world, self.noise)
+        self.world.reset_to_start()  # settled again, with the noisy masses, friction and servos
+        self.start = self.world.compact_state()
+        self.kin = get_kinematics(self.world.robot)
+        self.servo_rng = self.noise.servo_rng()
+        self.estimator = LegOdometry(level, self.noise.estimate_rng(), self.kin, settings.absolute_weight)
+        # The robot has stood still while it settled: the sensors' readings of that time, as
+        # many as the rest after a failed move takes.
+        at_rest = self.world.omega()
+        readings = [self.estimator.reading(at_rest) for _ in range(self.rest_rows(settings.recovery_rest_s))]
+        self.estimator.replant(np.array(readings))
+        # The planner's own world: replans start from copies of the estimated state placed here,
+        # and the controller's model of the terrain is this world's (the file's boxes).
+        self.mdp = FootstepMDP(terrain, params, planner_settings)
+        height_error = level.max_height_offset_m
+        self.touchdown_depth = height_error if settings.touchdown_depth_m is None else settings.touchdown_depth_m
+        slack = 2.0 * height_error if settings.touchdown_slack_m is None else settings.touchdown_slack_m
+        self.limits = MoveLimits(vertical_slack=slack, settle_control_steps=settings.settle_control_steps,
+                                 slip_tolerance=settings.slip_tolerance_m, early_ends=planner_settings.early_ends)
+        self.control_dt = self.world.settings.control_dt
+        self.intended = self.world.targets  # the targets the robot holds, before servo noise
+        self.trajectory = _Trajectory()
+        self.footsteps: list[dict[str, Any]] = []
+        self.rests: list[dict[str, Any]] = []
+        self.non_foot_touches: dict[str, float] = {}
+        self.queue: list[PlannedStep] = []
+        self.queue_reaches_goal = False
+        self.steps_reached = 0  # footsteps placed: the crawl order's position
+        self.sim_time = 0.0
+        self.planning_wall_s = 0.0
+        self.nominal_plan_wall_s = 0.0
+        self.nominal_plan: str | None = None  # the plan.json followed first
+        self.moves_simulated = 0
+        self.replans: Counter[str] = Counter()
+        # (reason, wall s, moves simulated, m the copy's feet settled) of a replan, for the next footstep
+        self.pending_replan: tuple[str, float, int, float] | None = None
+        self.stop_reason = "running"
+        self.outcome: dict[str, Any] = {"success": False, "failure_kind": None, "reasons": []}
+        self.frames: list[np.ndarray] = []
+        self.markers: list[int] = []
+        self._started = time.perf_counter()
+        if gif is not None:
+            self.frames.append(self.world.render(400, 300))
+
+    def close(self) -> None:
+        self.world.close()
+        self.mdp.close()
+
+    # -- what the robot senses ----------------------------------------------------------------
+    def observe(self, measured: np.ndarray) -> np.ndarray:
+        """The robot's view of the true Ω: the state estimate (one sensor reading per call)."""
+        return self.estimator(measured)
+
+    # -- the plan being followed --------------------------------------------------------------
+    def adopt(self, steps: list[PlannedStep], reaches_goal: bool) -> None:
+        self.queue, self.queue_reaches_goal = list(steps), reaches_goal
+        if self.gif is not None:  # the footholds of the plan now followed, for the reader of the GIF
+            for body in self.markers:
+                remove_marker(self.world.client, body)
+            colour = (0.1, 0.75, 0.2, 1.0) if steps and steps[0].source == "plan" else (0.95, 0.45, 0.05, 1.0)
+            self.markers = [add_marker(self.world.client, np.array(s.action.target), rgba=colour) for s in steps]
+
+    def plan_nominal(self, on_depth=None) -> None:
+        """The nominal plan from the start, in the planner's world, as `quadclimb plan` makes it;
+        written to `nominal_plan/` beside the record, so another run can follow it (`--plan`)."""
+        result = plan_footsteps(self.cfg, self.params, self.value, self.executor, width=self.settings.plan_width,
+                                settings=self.planner_settings, on_depth=on_depth)
+        plan_json = write_plan(result, self.out_dir / "nominal_plan", self.cfg, self.params, self.prov, SimSettings())
+        self.nominal_plan = display_path(plan_json)
+        self.nominal_plan_wall_s = result.wall_s
+        self.planning_wall_s += result.wall_s
+        self.moves_simulated += result.moves_simulated
+        self.adopt(nominal_steps_of_result(result.best.transitions, "plan"), result.success)
+
+    def replan(self, reason: str, estimate: np.ndarray) -> bool:
+        """Beam search from a copy of the estimated state in the planner's world (module
+        docstring); the plan found is followed next. False when every placement failed."""
+        started = time.perf_counter()
+        mdp = self.mdp
+        self.place_estimate(estimate)
+        omega = mdp.world.omega()
+        feet, _, cg, _ = self.kin.fk_and_jacobians(omega, with_cg=True)
+        root = PlanState(mdp.world.compact_state(), omega, feet, cg, self.steps_reached, 0.0)
+        # How far settling the copy in the planner's world moved its feet from the estimate's.
+        settled_m = float(np.linalg.norm(feet - self.kin.foot_positions(estimate), axis=1).max())
+        expander = BeamExpander(mdp, self.executor)
+
+        def score(states: list[PlanState]) -> np.ndarray:
+            if not states:
+                return np.zeros(0)
+            return np.asarray(self.value(np.stack([mdp.features(s) for s in states])), dtype=float)
+
+        deepest: list = []  # the best open node of the deepest beam the search kept
+
+        def keep_deepest(depth, beam, best) -> None:
+            if beam:
+                deepest[:] = [beam[0]]
+
+        try:
+            result = beam_search(root, expander, score, self.settings.replan_width, max_depth=self.settings.replan_horizon,
+                                 gamma=self.planner_settings.gamma, on_depth=keep_deepest)
+        except SearchInterrupted:
+            raise KeyboardInterrupt from None
+        # A receding horizon commits to the best path it searched to its end: the search's own
+        # best partial plan may be the root itself, whose V̂ can outscore every child after a few
+        # moves' time costs (measured on flat after a failed move), which would leave the robot
+        # standing still.
+        best = result.best if result.success or not deepest else deepest[0]
+        wall = time.perf_counter() - started
+        self.planning_wall_s += wall
+        self.moves_simulated += expander.moves
+        self.replans[reason.split(":")[0]] += 1
+        self.pending_replan = (reason, wall, expander.moves, settled_m)
+        steps = nominal_steps_of_result(best.transitions, "replan")
+        if not steps:
+            steps = self.least_failed(result.failures)
+        self.adopt(steps, result.success)
+        return bool(steps)
+
+    @staticmethod
+    def least_failed(failures) -> list[PlannedStep]:
+        """When every placement failed in the planner's world: the simulated one whose support
+        feet slipped least, to try in the robot's world, whose safety monitor allows more slip
+        (`slip_tolerance_m`) than the planner's 1 cm. From the states where this happened the
+        planner's moves slipped 10-12 mm (measured on step4cm at `mild`), so the robot stood
+        still for want of a plan it could have walked. Empty when none was simulated."""
+        simulated = [n for n in failures if n.depth == 1 and n.transitions[-1].info["record"].outcome is not None]
+        if not simulated:
+            return []
+        best = min(simulated, key=lambda n: n.transitions[-1].info["record"].outcome.max_support_drift)
+        t = best.transitions[-1]
+        return [PlannedStep(t.action, None, None, "replan_least_failed")]  # a failed move predicts nothing
+
+    def place_estimate(self, estimate: np.ndarray) -> None:
+        """Put a copy of the estimated state Ω (18,) into the planner's world, as the planner
+        places its own start: the body at the estimated pose, every foot that stands (within
+        `STANDING_SNAP_M` of the mapped surface) on that surface at its estimated x, y, a raised
+        foot where it is, joints by inverse kinematics, then settled (`World.place_stance`).
+        Placed with the estimated joints and the held targets instead (`place_posture`), the
+        estimate's few mm put feet into the map's boxes or above them, settling pushed them
+        about, and every placement of the replan slipped (measured on step4cm at `mild`)."""
+        mdp = self.mdp
+        feet = self.kin.foot_positions(estimate)
+        surface = mdp.world.terrain.height(feet[:, :2]) + mdp.world.robot.foot_radius
+        standing = feet[:, 2] - surface < STANDING_SNAP_M
+        feet[standing, 2] = surface[standing]
+        try:
+            q = stance_ik(mdp.world.robot, (feet - estimate[:3]) @ rpy_matrix(*estimate[3:6]))
+        except ValueError:  # a foot beyond reach or a joint limit: the estimate as it is
+            q = estimate[6:]
+        # The servos as loaded as the robot's: each target as far from its joint as the robot's is.
+        mdp.world.place_posture(np.concatenate([estimate[:6], q]), targets=q + (self.intended - estimate[6:]))
+
+    # -- the robot's world --------------------------------------------------------------------
+    def run_move(self, step: PlannedStep) -> MoveOutcome:
+        """One footstep in the noisy world: the controller on the estimate, the servo noise on
+        every target; its rows join the trajectory."""
+        world = self.world
+        # The next move builds on the targets the robot meant to hold, not on the last noisy
+        # command, so servo noise never accumulates across moves.
+        world.set_targets(self.intended)
+        self.estimator.start_move([j for j in range(4) if j != step.action.foot])
+        goal = np.array(step.action.target) - np.array([0.0, 0.0, self.touchdown_depth])
+        move = FootMove(world, step.action.foot, goal, self.params, self.servo_rng,
+                        limits=self.limits, servo_noise_std=self.level.servo_noise_rad, observe=self.observe,
+                        terrain_model=self.mdp.world.terrain)
+        index = len(self.footsteps)
+        while move.status is None:
+            move._advance(move.policy_delta())  # within the servo speed, as in `move_foot`
+            if self.gif is not None and move.steps % self.settings.frame_every == 0:
+                self.frames.append(world.render(400, 300))
+        self.intended = move.targets.copy()
+        outcome = move.outcome()
+        measured = np.concatenate([outcome.base_positions, outcome.body_rpy, outcome.joint_positions], axis=1)
+        self.trajectory.add(outcome.targets, measured, index)
+        self.sim_time += outcome.duration
+        contacts = world.contacts()
+        for link in contacts.non_foot_links:
+            self.non_foot_touches.setdefault(link, self.sim_time)
+        return outcome
+
+    def rest(self, seconds: float, why: str) -> None:
+        """Hold the intended targets (with servo noise on every one sent) for `seconds`."""
+        world = self.world
+        n = self.rest_rows(seconds)
+        sent, measured = np.empty((n, 12)), np.empty((n, 18))
+        start = self.trajectory.rows
+        for k in range(n):
+            command = self.intended
+            if self.level.servo_noise_rad > 0.0:
+                command = command + self.servo_rng.normal(0.0, self.level.servo_noise_rad, 12)
+            world.set_targets(command)
+            world.control_step()
+            sent[k], measured[k] = world.targets, world.omega()
+            self.sim_time += self.control_dt
+            for link in world.contacts().non_foot_links:
+                self.non_foot_touches.setdefault(link, self.sim_time)
+            if self.gif is not None and (start + k + 1) % self.settings.frame_every == 0:
+                self.frames.append(world.render(400, 300))
+        world.set_targets(self.intended)
+        if n:
+            self.estimator.replant(np.array([self.estimator.reading(m) for m in measured]))
+        self.trajectory.add(sent, measured, -1)
+        self.rests.append({"after_footstep": len(self.footsteps) - 1, "reason": why, "duration_s": n * self.control_dt,
+                           "control_rows": [start, start + n]})
+
+    def rest_rows(self, seconds: float) -> int:
+        """Control steps in a rest of `seconds`."""
+        return max(1, int(round(seconds / self.world.settings.control_dt)))
+
+    def fallen(self) -> str | None:
+        """The fall kind the true world shows at rest, or None while the robot stands."""
+        omega = self.world.omega()
+        if not np.all(np.isfinite(omega)):
+            return "numerical"
+        if self.world.contacts().non_foot_links or self.non_foot_touches:
+            return "non_foot_contact"
+        if max(abs(omega[3]), abs(omega[4])) > math.radians(self.limits.tip_limit_deg):
+            return "tip_over"
+        return None
+
+    def verdict(self) -> list[str]:
+        """DESIGN.md's success rule on the true world now (`success.climb_failures`)."""
+        omega = self.world.omega()
+        feet = self.kin.foot_positions(omega)
+        cg = self.kin.center_of_gravity(omega)
+        return climb_failures(feet, cg, omega[3:6], self.world.standing_feet(), self.non_foot_touches, self.cfg.goal_x)
+
+    def estimate_now(self) -> np.ndarray:
+        return self.observe(self.world.omega())
+
+    def drift(self, step: PlannedStep, estimate: np.ndarray) -> float | None:
+        """m, how far the estimated state is from the plan's prediction after `step`: the worst
+        foot, or the body when the plan does not know its feet; None without a prediction."""
+        if step.base_pos is None:
+            return None
+        if step.feet is None:
+            return float(np.linalg.norm(estimate[:3] - step.base_pos))
+        return float(np.linalg.norm(self.kin.foot_positions(estimate) - step.feet, axis=1).max())
+
+    # -- the record ---------------------------------------------------------------------------
+    def record_footstep(self, step: PlannedStep, outcome: MoveOutcome, rows: tuple[int, int], estimate: np.ndarray,
+                        drift: float | None) -> None:
+        reason, wall, moves, settled_m = self.pending_replan or (None, 0.0, 0, None)
+        self.pending_replan = None
+        true = self.world.omega()
+        true_foot = self.kin.foot_positions(true)[step.action.foot]
+        self.footsteps.append({
+            "foot": LEG_NAMES[step.action.foot],
+            "action_index": step.action.index,
+            "offset": list(step.action.offset),
+            "target": list(step.action.target),
+            "source": step.source,
+            "replanned": reason is not None,
+            "replan_reason": reason,
+            "planning_wall_s": round(wall, 3),
+            "moves_simulated": moves,
+            "replan_root_settled_m": settled_m,
+            "status": outcome.status,
+            "duration_s": outcome.duration,
+            "final_foot_error_m": float(np.linalg.norm(true_foot - np.array(step.action.target))),
+            "estimated_foot_error_m": outcome.final_foot_error,
+            "max_support_drift_m": outcome.max_support_drift,
+            "min_face_distance_m": _plain_float(outcome.min_face_distance),
+            "drift_from_plan_m": drift,
+            "control_rows": list(rows),
+            "base_pos": true[:3],
+            "rpy": true[3:6],
+            "estimated_base_pos": estimate[:3],
+            "estimated_rpy": estimate[3:6],
+        })
+
+    def payload(self) -> dict[str, Any]:
+        statuses = Counter(f["status"] for f in self.footsteps)
+        return {
+            "obstacle": {"name": self.cfg.name, "path": display_path(self.cfg.path), "sha256": self.cfg.sha256},
+            "noise": {"level": self.level.name, "path": display_path(self.level.path) if self.level.path else None,
+                      "seed": self.noise.seed, "draws": self.noise.to_dict()},
+            "nominal_plan": self.nominal_plan,
+            "robot_terrain": {"boxes": [b.to_dict() for b in self.robot_terrain.boxes]},
+            "success": self.outcome["success"],
+            "failure_kind": self.outcome["failure_kind"],
+            "reasons": self.outcome["reasons"],
+            "footsteps": self.footsteps,
+            "rests": self.rests,
+            "totals": {
+                "footsteps": len(self.footsteps),
+                "footsteps_reached": statuses.get("reached", 0),
+                "move_outcomes": dict(sorted(statuses.items())),
+                "replans": sum(self.replans.values()),
+                "replans_by_reason": dict(sorted(self.replans.items())),
+                "sim_time_s": round(self.sim_time, 6),
+                "planning_wall_s": round(self.planning_wall_s, 2),
+                "nominal_plan_wall_s": round(self.nominal_plan_wall_s, 2),
+                "moves_simulated": self.moves_simulated,
+                "wall_s": round(time.perf_counter() - self._started, 2),
+                "stop_reason": self.stop_reason,
+                "non_foot_touches": dict(sorted(self.non_foot_touches.items())),
+            },
+            "settings": asdict(self.settings),
+            "planner_settings": asdict(self.planner_settings),
+            "params": self.params.to_record(),
+            "trajectory": "trajectory.npz",
+        }
+
+    def trajectory_arrays(self) -> dict[str, np.ndarray]:
+        """DESIGN.md's trajectory.npz from the noisy world, with every world setting it differs by."""
+        world, s, root = self.world, self.world.settings, self.start
+        boxes = self.robot_terrain.boxes
+        return {
+            "joint_names": np.array(world.robot.joint_names),
+            "q0": root.q, "qdot0": root.qdot, "base_pos0": root.base_pos, "base_quat0": root.base_quat,
+            "base_lin_vel0": root.base_lin_vel, "base_ang_vel0": root.base_ang_vel, "targets0": root.targets,
+            **self.trajectory.arrays(),
+            "sim_timestep": np.float64(s.timestep),
+            "steps_per_control": np.int64(s.steps_per_control),
+            "servo_force": np.float64(s.servo_force),
+            "servo_forces": np.array(world.servo_forces),
+            "servo_max_velocity": np.float64(s.servo_max_velocity),
+            "position_gain": np.float64(s.position_gain),
+            "velocity_gain": np.float64(s.velocity_gain),
+            "foot_friction": np.float64(s.foot_friction),
+            "foot_frictions": world.foot_frictions,
+            "link_friction": np.float64(world.friction["links"]),
+            "terrain_friction": np.float64(self.robot_terrain.friction),
+            "friction_anchor": np.int64(1),
+            "solver_iterations": np.int64(s.solver_iterations),
+            "gravity": np.float64(s.gravity),
+            "link_masses": world.link_masses,
+            "link_mass_scales": np.array(self.noise.link_mass_scales),
+            "box_centers": np.array([b.center for b in boxes]).reshape(-1, 3),
+            "box_sizes": np.array([b.size for b in boxes]).reshape(-1, 3),
+            "box_yaw_deg": np.array([b.yaw_deg for b in boxes], dtype=float),
+        }
+
+    def save(self) -> Path:
+        """The trajectory, the summary, then execution.json last (each atomic)."""
+        self.out_dir.mkdir(parents=True, exist_ok=True)
+        trajectory = atomic_save_npz(self.out_dir / "trajectory.npz", **self.trajectory_arrays())
+        payload = self.payload()
+        payload["trajectory_sha256"] = sha256_file(trajectory)
+        atomic_write_text(self.out_dir / "summary.md", summary_markdown(payload))
+        return write_artifact(self.out_dir / "execution.json", EXECUTION_KIND, payload, self.prov)
+
+    # -- the loop -----------------------------------------------------------------------------
+    def finish(self, success: bool, failure_kind: str | None, reasons: list[str], stop_reason: str) -> None:
+        self.outcome = {"success": success, "failure_kind": failure_kind, "reasons": reasons}
+        self.stop_reason = stop_reason
+
+    def run(self, on_footstep: Callable[[ClosedLoopRun], None] | None = None) -> None:
+        """Follow, check and replan until a climb, a fall, or `max_moves` (module docstring)."""
+        settings = self.settings
+        while True:
+            if not self.queue:
+                if self.queue_reaches_goal:
+                    self.rest(settings.rest_s, "final")
+                    fall = self.fallen()
+                    reasons = self.verdict()
+                    if fall is not None:
+                        self.finish(False, f"fall:{fall}", reasons, "fall")
+                        return
+                    if not reasons:
+                        self.finish(True, None, [], "climbed")
+                        return
+                    reason = "goal_not_reached: " + "; ".join(reasons)
+                else:
+                    reason = "plan_exhausted"
+                if len(self.footsteps) >= settings.max_moves:
+                    self.finish(False, "max_moves", self.verdict(), "max_moves")
+                    return
+                if not self.replan(reason, self.estimate_now()):
+                    self.finish(False, "stuck", ["every placement of the replan failed in the planner's world"], "stuck")
+                    return
+            step = self.queue.pop(0)
+            start = self.trajectory.rows
+            outcome = self.run_move(step)
+            rows = (start, self.trajectory.rows)
+            if outcome.status in FALL_KINDS:
+                self.record_footstep(step, outcome, rows, self.estimate_now(), None)
+                self.finish(False, f"fall:{outcome.status}", [f"the move of {LEG_NAMES[step.action.foot]} ended in "
+                                                               f"{outcome.status}"], "fall")
+                return
+            if not outcome.reached:
+                self.record_footstep(step, outcome, rows, self.estimate_now(), None)
+                self.rest(settings.recovery_rest_s, f"after a failed move ({outcome.status})")
+                estimate = self.estimate_now()
+                fall = self.fallen()
+                if fall is not None:
+                    self.finish(False, f"fall:{fall}", [f"fell ({fall}) after a failed move ({outcome.status})"], "fall")
+                    return
+                self.queue, self.queue_reaches_goal = [], False
+                if on_footstep is not None:
+                    on_footstep(self)
+                if len(self.footsteps) >= settings.max_moves:
+                    self.finish(False, "max_moves", self.verdict(), "max_moves")
+                    return
+                if not self.replan(f"move_failed: {outcome.status}", estimate):
+                    self.finish(False, "stuck", ["every placement of the replan failed in the planner's world"], "stuck")
+                    return
+                continue
+            self.steps_reached += 1
+            estimate = self.estimate_now()
+            drift = self.drift(step, estimate)
+            self.record_footstep(step, outcome, rows, estimate, drift)
+            if on_footstep is not None:
+                on_footstep(self)
+            if len(self.footsteps) >= settings.max_moves:
+                self.finish(False, "max_moves", self.verdict(), "max_moves")
+                return
+            if self.queue and drift is not None and drift > settings.drift_tolerance_m:
+                if not self.replan(f"drift: {drift * 1e3:.1f} mm", estimate):
+                    self.finish(False, "stuck", ["every placement of the replan failed in the planner's world"], "stuck")
+                    return
+
+
+def execute(
+    terrain: TerrainConfig,
+    params: ControllerParams,
+    value: Callable[[np.ndarray], np.ndarray],
+    level: NoiseLevel,
+    seed: int,
+    out_dir: Path,
+    prov: dict[str, Any],
+    planner_settings: PlannerSettings = PlannerSettings(),
+    settings: ExecuteSettings = ExecuteSettings(),
+    executor: Executor | None = None,
+    plan: LoadedPlan | None = None,
+    gif: Path | None = None,
+    on_footstep: Callable[[ClosedLoopRun], None] | None = None,
+    on_depth=None,
+) -> ExecutionResult:
+    """Climb `terrain` closed-loop in the noisy world of `level` and `seed` (module docstring).
+
+    Args:
+        terrain: the planner's terrain file (the robot's world is `perturbed_terrain` of it).
+        params, value: the low-level controller and V̂ (feature rows -> values) the planner uses.
+        plan: a nominal plan to follow (from `load_plan`, checked against `terrain` by the
+            caller), else one is planned first with `settings.plan_width`.
+        out_dir: where execution.json, trajectory.npz and summary.md go, rewritten after every
+            footstep; `prov` their provenance block.
+        on_footstep(run): after each footstep is recorded (progress; tests interrupt here).
+        on_depth: the nominal plan's progress callback (`plan_footsteps`).
+
+    Returns an `ExecutionResult`; a fall is a result, never an exception. Raises
+    `ExecutionInterrupted` on Ctrl-C once the run has begun, after writing the record so far."""
+    run = ClosedLoopRun(terrain, params, value, level, seed, planner_settings, settings, executor or SerialExecutor(),
+                        out_dir, prov, gif)
+    try:
+        run.save()
+        try:
+            if plan is None:
+                run.plan_nominal(on_depth)
+            else:
+                run.nominal_plan = display_path(plan.plan_json)
+                run.adopt(nominal_steps_of_plan(plan), plan.planned_success)
+            run.save()
+            run.run(lambda r: (r.save(), on_footstep(r) if on_footstep is not None else None))
+        except KeyboardInterrupt:
+            run.finish(False, "interrupted", ["interrupted before the climb ended"], "interrupted")
+            path = run.save()
+            raise ExecutionInterrupted(f"kept the record of {len(run.footsteps)} footsteps in {path}") from None
+        path = run.save()
+        if gif is not None and run.frames:
+            save_gif(run.frames, gif, fps=1.0 / (settings.frame_every * run.control_dt))
+    finally:
+        run.close()
+    return ExecutionResult(run.outcome["success"], run.outcome["failure_kind"], run.outcome["reasons"], run.payload(),
+                           path.parent, time.perf_counter() - run._started)
+
+
+def summary_markdown(payload: dict[str, Any]) -> str:
+    """A person's view of an execution record."""
+    t = payload["totals"]
+    verdict = "**climbed**" if payload["success"] else f"**did not climb** ({payload['failure_kind'] or t['stop_reason']})"
+    lines = [
+        f"# Closed-loop execution: {payload['obstacle']['name']}, noise {payload['noise']['level']}, seed "
+        f"{payload['noise']['seed']}",
+        "",
+        f"- {verdict}" + "".join(f"\n  - {r}" for r in payload["reasons"]),
+        f"- footsteps: {t['footsteps']} ({t['footsteps_reached']} reached), replans {t['replans']} "
+        f"{t['replans_by_reason']}, simulated {t['sim_time_s']:.1f} s",
+        f"- wall {t['wall_s']:.1f} s, of which planning {t['planning_wall_s']:.1f} s (nominal plan "
+        f"{t['nominal_plan_wall_s']:.1f} s), {t['moves_simulated']} moves simulated by the planner",
+        "",
+        "| # | foot | source | target x, y, z (m) | status | time (s) | foot error (mm) | drift (mm) | replanned |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for k, f in enumerate(payload["footsteps"]):
+        x, y, z = f["target"]
+        drift = "" if f["drift_from_plan_m"] is None else f"{f['drift_from_plan_m'] * 1e3:.1f}"
+        why = "" if not f["replanned"] else f"{f['replan_reason']} ({f['planning_wall_s']:.1f} s)"
+        lines.append(f"| {k} | {f['foot']} | {f['source']} | {x:.3f}, {y:.3f}, {z:.3f} | {f['status']} | "
+                     f"{f['duration_s']:.2f} | {f['final_foot_error_m'] * 1e3:.1f} | {drift} | {why} |")
+    return "\n".join(lines) + "\n"
+
+
+def default_execution_dir(obstacle: Path, level: str, seed: int) -> Path:
+    return Path("runs") / f"execute-{obstacle.stem}-{level}-seed{seed}"
+
+
+def run_execute(
+    obstacle: str,
+    noise: str,
+    seed: int,
+    params_path: Path,
+    value_path: Path,
+    command: str,
+    executor: Executor,
+    out: Path | None = None,
+    gif: Path | None = None,
+    plan_json: Path | None = None,
+    settings: ExecuteSettings = ExecuteSettings(),
+    on_depth=None,
+    on_footstep: Callable[[ClosedLoopRun], None] | None = None,
+) -> ExecutionResult:
+    """`quadclimb execute`: read and check every input (ConfigError / ArtifactError, one line,
+    before anything is simulated), then `execute`. `plan_json` must be a plan of `obstacle`'s
+    terrain file (its sha256 is checked); the replans search with the planner settings of
+    `quadclimb plan` and the value's own gamma."""
+    if seed < 0:
+        raise ConfigError("<command line>", "--seed", f"a non-negative integer, got {seed}")
+    path = resolve_obstacle(obstacle)
+    terrain = load_terrain(path)
+    level = load_noise_level(noise)
+    params = load_params(params_path)
+    fit = load_value(value_path, FEATURE_NAMES)
+    plan = None
+    if plan_json is not None:
+        plan = load_plan(plan_json)
+        check_terrain(plan, path)
+    configs: dict[str, Any] = {"obstacle": path, "params": params_path, "value": value_path}
+    if level.path is not None:
+        configs["noise"] = level.path
+    if plan_json is not None:
+        configs["plan"] = plan_json
+    prov = provenance(command=command, seed=seed, configs=configs, workers=executor.workers)
+    out_dir = out or default_execution_dir(path, level.name, seed)
+    return execute(terrain, params, fit.value, level, seed, out_dir, prov, command_planner_settings(gamma=fit.gamma),
+                   settings, executor, plan, gif, on_footstep, on_depth)

@@ -1,0 +1,249 @@
+"""Tests of closed-loop execution (`quadclimb execute`, quadclimb/highlevel/execute.py).
+
+The runs are small on purpose: a short flat course (goal at x = 0.06 m), a nominal plan of
+width 1 over 5 placements per footstep, replans of width 2 and depth 2. What they check does
+not depend on the size: following a plan, replanning, the record, determinism, falls, bad input
+and interrupts.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from typer.testing import CliRunner
+
+from quadclimb.artifacts import atomic_save_npz, load_npz, provenance, read_artifact, sha256_file
+from quadclimb.cli import app
+from quadclimb.config import dump_terrain, load_terrain
+from quadclimb.highlevel import execute as ex
+from quadclimb.highlevel.commands import planner_settings
+from quadclimb.highlevel.features import FEATURE_NAMES
+from quadclimb.highlevel.plan_io import load_plan, write_plan
+from quadclimb.highlevel.planner import plan_footsteps
+from quadclimb.highlevel.value import load_value
+from quadclimb.lowlevel.move import move_foot
+from quadclimb.lowlevel.params import load_params
+from quadclimb.parallel import SerialExecutor, make_executor
+from quadclimb.resources import configs_dir
+from quadclimb.scenarios import draw_world_noise, load_noise_level
+from quadclimb.sim import SimSettings, World
+
+runner = CliRunner()
+# Trained parameters pinned to a committed file (the controller shipped before issue 11):
+# `configs/params/lowlevel.yaml` is retrained from time to time, and a retraining must not decide
+# whether these tests can plan the short course (the hand-set `lowlevel_initial.yaml` cannot, at
+# width 1 over 5 placements, and neither can the controller retrained on flat and step2_6cm).
+PINNED_PARAMS_FILE = Path(__file__).resolve().parents[1] / "results" / "lowlevel_eval" / "lowlevel_before_issue11.yaml"
+VALUE = configs_dir() / "params" / "value.yaml"
+NOISE_DIR = configs_dir() / "noise"
+SMALL = ex.ExecuteSettings(plan_width=1, replan_width=2, replan_horizon=2, max_moves=16)
+# Record fields that time the run on this machine: everything else must repeat exactly.
+WALL_FIELDS = ("planning_wall_s", "nominal_plan_wall_s", "wall_s")
+
+
+@pytest.fixture(scope="module")
+def course(tmp_path_factory) -> dict:
+    """A short flat course, its planner settings and a nominal plan of it written to disk."""
+    root = tmp_path_factory.mktemp("course")
+    params_path = PINNED_PARAMS_FILE
+    terrain = dump_terrain({"name": "flat_short", "start": {"x": 0.0}, "goal": {"x": 0.06}, "boxes": []},
+                           root / "flat_short.yaml")
+    params = load_params(params_path)
+    fit = load_value(VALUE, FEATURE_NAMES)
+    settings = planner_settings(5, gamma=fit.gamma)
+    result = plan_footsteps(terrain, params, fit.value, width=1, settings=settings)
+    assert result.success, "the nominal plan of the short course must reach the goal"
+    plan_json = write_plan(result, root / "plan", terrain, params, provenance(command="test"), SimSettings())
+    return {"root": root, "terrain": terrain, "params": params, "params_path": params_path, "value": fit.value,
+            "settings": settings, "plan_json": plan_json}
+
+
+def run_course(course: dict, out: Path, noise: str, seed: int, executor=None, **kwargs) -> ex.ExecutionResult:
+    return ex.execute(course["terrain"], course["params"], course["value"], load_noise_level(noise), seed, out,
+                      provenance(command="test", seed=seed), course["settings"], SMALL, executor,
+                      load_plan(course["plan_json"]), **kwargs)
+
+
+def without_wall_times(record: dict) -> dict:
+    record = json.loads(json.dumps(record, default=lambda array: np.asarray(array).tolist()))
+    for name in WALL_FIELDS:
+        record["totals"].pop(name)
+    for step in record["footsteps"]:
+        step.pop("planning_wall_s")
+    return record
+
+
+def test_noise_none_follows_the_plans_footsteps(course, tmp_path: Path):
+    result = run_course(course, tmp_path / "run", "none", 0)
+    plan = load_plan(course["plan_json"])
+    planned = [(f["foot"], f["target"]) for f in plan.document["footsteps"]]
+    done = [(f["foot"], f["target"]) for f in result.record["footsteps"]]
+    assert result.success and result.failure_kind is None and result.reasons == []
+    # At `none` the robot's world is the planner's, but it runs on without the planner's
+    # restart of each footstep from a saved state (which drops the contact manifolds), so its
+    # state drifts by about a millimetre per footstep from the plan's (the open-loop replay's
+    # spread, tests/test_replay.py). On this course that never reaches the drift tolerance and
+    # every move is reached: the footsteps are the plan's, with no replan.
+    assert done == planned
+    assert result.record["totals"]["replans"] == 0
+    assert all(f["drift_from_plan_m"] < SMALL.drift_tolerance_m for f in result.record["footsteps"])
+
+    document = read_artifact(tmp_path / "run" / "execution.json", ex.EXECUTION_KIND)
+    assert document["noise"]["level"] == "none" and document["totals"]["stop_reason"] == "climbed"
+    arrays = load_npz(tmp_path / "run" / "trajectory.npz")
+    n = arrays["q_target"].shape[0]
+    assert arrays["base_quat"].shape == (n, 4) and np.allclose(np.linalg.norm(arrays["base_quat"], axis=1), 1.0)
+    final = document["rests"][-1]  # success is judged after resting on the last targets
+    start, stop = final["control_rows"]
+    assert final["reason"] == "final" and stop == n and final["duration_s"] == pytest.approx(SMALL.rest_s, abs=0.02)
+    assert (arrays["footstep_index"][start:stop] == -1).all()
+    assert document["trajectory_sha256"] == sha256_file(tmp_path / "run" / "trajectory.npz")
+
+
+def test_the_robots_world_is_the_drawn_one_and_the_trajectory_says_so(course, tmp_path: Path):
+    """At `mild` the trajectory carries the world the seed drew: per-foot friction, link masses,
+    torque caps, the moved boxes (none here), and the noise record carries the draws."""
+    seed = 4
+    interrupted_after = 1
+
+    def stop(run: ex.ClosedLoopRun) -> None:
+        if len(run.footsteps) == interrupted_after:
+            raise KeyboardInterrupt
+
+    with pytest.raises(ex.ExecutionInterrupted):
+        run_course(course, tmp_path / "run", "mild", seed, on_footstep=stop)
+    noise = draw_world_noise(load_noise_level("mild"), seed, course["terrain"])
+    arrays = load_npz(tmp_path / "run" / "trajectory.npz")
+    nominal = SimSettings()
+    assert np.array_equal(arrays["foot_frictions"], nominal.foot_friction * np.array(noise.foot_friction_scales))
+    assert np.allclose(arrays["servo_forces"], nominal.servo_force * np.array(noise.torque_cap_scales))
+    assert np.array_equal(arrays["link_mass_scales"], noise.link_mass_scales)
+    assert arrays["box_centers"].shape == (0, 3)
+    document = read_artifact(tmp_path / "run" / "execution.json", ex.EXECUTION_KIND)
+    assert document["noise"]["draws"] == noise.to_dict()
+
+
+def test_an_interrupt_keeps_a_valid_record_of_the_footsteps_done(course, tmp_path: Path):
+    def stop(run: ex.ClosedLoopRun) -> None:
+        if len(run.footsteps) == 2:
+            raise KeyboardInterrupt
+
+    with pytest.raises(ex.ExecutionInterrupted) as caught:
+        run_course(course, tmp_path / "run", "mild", 1, on_footstep=stop)
+    assert "2 footsteps" in caught.value.kept
+    document = read_artifact(tmp_path / "run" / "execution.json", ex.EXECUTION_KIND)
+    assert len(document["footsteps"]) == 2 and document["totals"]["stop_reason"] == "interrupted"
+    assert document["success"] is False and document["failure_kind"] == "interrupted"
+    arrays = load_npz(tmp_path / "run" / "trajectory.npz")
+    last_row = max([f["control_rows"][1] for f in document["footsteps"]]
+                   + [r["control_rows"][1] for r in document["rests"]])
+    assert arrays["q_target"].shape[0] == last_row
+    assert document["trajectory_sha256"] == sha256_file(tmp_path / "run" / "trajectory.npz")
+    summary = (tmp_path / "run" / "summary.md").read_text()
+    assert "| 1 |" in summary and "| 2 |" not in summary  # one table row per footstep done
+
+
+@pytest.mark.slow
+def test_the_same_seed_gives_the_same_record_with_one_or_two_workers(course, tmp_path: Path):
+    """Hard noise, so the run replans (the replans' expansions are what the workers share)."""
+    first = run_course(course, tmp_path / "a", "hard", 2, SerialExecutor())
+    with make_executor(2) as two:
+        second = run_course(course, tmp_path / "b", "hard", 2, two)
+    assert first.record["totals"]["replans"] > 0, "the comparison must cover a replan"
+    assert without_wall_times(first.record) == without_wall_times(second.record)
+    a, b = load_npz(tmp_path / "a" / "trajectory.npz"), load_npz(tmp_path / "b" / "trajectory.npz")
+    assert a.keys() == b.keys() and all(np.array_equal(a[k], b[k]) for k in a)
+
+
+def test_a_fall_is_exit_1_with_its_kind(course, tmp_path: Path):
+    """A hand-made noise level whose servos have a tenth of their torque: the robot sinks onto
+    its belly, which is a fall with its kind, not an exception. (White servo-target noise does
+    not do it: 0.4 rad per target, filtered by the servos' 5 rad/s, only made every move slip.)"""
+    level = yaml.safe_load((NOISE_DIR / "none.yaml").read_text())
+    level.update(name="weak", torque_cap_scale=[0.1, 0.1])
+    noise_file = tmp_path / "weak.yaml"
+    noise_file.write_text(yaml.safe_dump(level))
+    result = runner.invoke(app, ["execute", "--obstacle", str(course["terrain"].path), "--noise", str(noise_file),
+                                 "--seed", "0", "--plan", str(course["plan_json"]), "--workers", "1",
+                                 "--params", str(course["params_path"]),
+                                 "--replan-width", "1", "--replan-horizon", "1", "-o", str(tmp_path / "run")])
+    assert result.exit_code == 1, result.output
+    assert "did not climb (fall:" in result.stdout and "Traceback" not in result.output
+    document = read_artifact(tmp_path / "run" / "execution.json", ex.EXECUTION_KIND)
+    kind = document["failure_kind"]
+    assert kind.startswith("fall:") and kind.split(":")[1] in ex.FALL_KINDS
+    assert document["totals"]["stop_reason"] == "fall"
+
+
+def test_a_bad_noise_file_is_one_line_and_exit_2(course, tmp_path: Path):
+    level = yaml.safe_load((NOISE_DIR / "mild.yaml").read_text())
+    level["state_estimate"]["joint_sigma_rad"] = -0.001
+    noise_file = tmp_path / "bad.yaml"
+    noise_file.write_text(yaml.safe_dump(level))
+    result = runner.invoke(app, ["execute", "--obstacle", str(course["terrain"].path), "--noise", str(noise_file),
+                                 "--seed", "0", "--workers", "1", "-o", str(tmp_path / "run")])
+    assert result.exit_code == 2, result.output
+    (line,) = result.stderr.splitlines()
+    assert "bad.yaml" in line and "state_estimate.joint_sigma_rad" in line and "Traceback" not in result.output
+    assert not (tmp_path / "run").exists()
+    other = runner.invoke(app, ["execute", "--obstacle", "step4cm", "--noise", "mild", "--seed", "0", "--workers", "1",
+                                "--plan", str(course["plan_json"]), "-o", str(tmp_path / "run")])
+    assert other.exit_code == 2 and "sha256" in other.stderr  # a plan of another terrain
+
+
+def test_an_identity_observation_leaves_a_move_as_it_was(course):
+    """The observation hook and the terrain model only change what the controller sees: with
+    the world itself as both, a move is bit for bit the move without them."""
+    cfg = load_terrain(Path(configs_dir() / "obstacles" / "flat.yaml"))
+    params = course["params"]
+    outcomes = []
+    for hook in (None, np.copy):
+        with World(cfg) as world:
+            goal = world.foot_positions()[0] + np.array([0.02, 0.0, 0.0])
+            goal[2] = world.robot.foot_radius
+            terrain = None if hook is None else world.terrain
+            outcomes.append(move_foot(world, 0, goal, params, np.random.default_rng(0), observe=hook, terrain_model=terrain))
+    plain, hooked = outcomes
+    assert plain.reached and plain.status == hooked.status and plain.control_steps == hooked.control_steps
+    assert np.array_equal(plain.targets, hooked.targets) and np.array_equal(plain.base_positions, hooked.base_positions)
+
+
+def test_plans_carry_base_quat_rows_and_older_plans_still_load(course, tmp_path: Path):
+    plan = load_plan(course["plan_json"])
+    quat, n = plan.arrays["base_quat"], plan.n_rows
+    assert quat.shape == (n, 4) and np.allclose(np.linalg.norm(quat, axis=1), 1.0)
+    # An older plan: the same files without the base_quat rows (and the hash that goes with them).
+    old = tmp_path / "old"
+    old.mkdir()
+    arrays = {k: v for k, v in load_npz(plan.trajectory_path).items() if k != "base_quat"}
+    atomic_save_npz(old / "trajectory.npz", **arrays)
+    document = json.loads(Path(course["plan_json"]).read_text())
+    document["trajectory_sha256"] = sha256_file(old / "trajectory.npz")
+    (old / "plan.json").write_text(json.dumps(document))
+    older = load_plan(old / "plan.json")
+    assert "base_quat" not in older.arrays and older.n_rows == n
+    steps = ex.nominal_steps_of_plan(older)
+    assert all(s.feet is None for s in steps)  # drift is then judged on the body position alone
+    assert all(s.feet is not None for s in ex.nominal_steps_of_plan(plan))
+
+
+def test_settings_refuse_nonsense():
+    with pytest.raises(ValueError, match="replan_width"):
+        replace(SMALL, replan_width=0)
+    with pytest.raises(ValueError, match="drift_tolerance_m"):
+        replace(SMALL, drift_tolerance_m=-1.0)
+
+
+def test_a_gif_draws_the_footholds_and_changes_nothing_else(course, tmp_path: Path):
+    """The planned footholds are drawn as visual-only markers: the run with a GIF is the run
+    without one, record for record."""
+    plain = run_course(course, tmp_path / "plain", "mild", 5)
+    gif = tmp_path / "climb.gif"
+    pictured = run_course(course, tmp_path / "pictured", "mild", 5, gif=gif)
+    assert gif.is_file() and gif.read_bytes()[:6] in (b"GIF87a", b"GIF89a")
+    assert without_wall_times(plain.record) == without_wall_times(pictured.record)
