@@ -80,7 +80,7 @@ def test_help_lists_the_commands() -> None:
 # ---------------------------------------------------------------------------------------------
 # shared options: one spelling everywhere (quadclimb.cli_options)
 
-LONG_COMMANDS = {"train-lowlevel", "eval-lowlevel", "label-footsteps", "plan", "bench-suite"}
+LONG_COMMANDS = {"train-lowlevel", "eval-lowlevel", "label-footsteps", "plan", "bench-suite", "execute"}
 
 
 def options_of(command: Any) -> dict[str, Any]:
@@ -100,7 +100,8 @@ def commands_with(commands: dict[str, dict[str, Any]], option: str) -> set[str]:
 
 
 def test_out_is_dash_o_and_obstacle_has_no_short_flag(commands) -> None:
-    assert commands_with(commands, "--out") == {"show", "train-lowlevel", "label-footsteps", "fit-value", "plan", "bench-suite"}
+    assert commands_with(commands, "--out") == {"show", "train-lowlevel", "label-footsteps", "fit-value", "plan", "bench-suite",
+                                                "execute"}
     for name, opts in commands.items():
         if "-o" in opts:
             assert opts["-o"].name == "out", name
@@ -111,16 +112,17 @@ def test_out_is_dash_o_and_obstacle_has_no_short_flag(commands) -> None:
 
 
 def test_gif_takes_a_path_in_every_command(commands) -> None:
-    assert commands_with(commands, "--gif") == {"move", "plan", "replay"}
-    for name in ("move", "plan", "replay"):
+    assert commands_with(commands, "--gif") == {"move", "plan", "replay", "execute"}
+    for name in ("move", "plan", "replay", "execute"):
         gif = commands[name]["--gif"]
         assert not gif.is_flag and gif.secondary_opts == [] and gif.default is None, name
 
 
 def test_noise_seed_beam_width_and_pixel_sizes_have_one_name(commands) -> None:
     assert commands_with(commands, "--noise-seed") == {"move", "replay"}
-    assert not commands_with(commands, "--noise")
-    assert commands_with(commands, "--beam-width") == {"label-footsteps", "plan"}
+    # --noise is a noise level (configs/noise/), only where the world is a noisy one
+    assert commands_with(commands, "--noise") == {"execute"}
+    assert commands_with(commands, "--beam-width") == {"label-footsteps", "plan", "execute"}
     # --width/--height are image sizes in pixels, nothing else
     assert commands_with(commands, "--width") == commands_with(commands, "--height") == {"show", "replay"}
 

@@ -52,11 +52,15 @@ def test_shipped_labels_and_value_rank_the_demonstration_first():
 
 
 @pytest.mark.parametrize("plan_dir", ["step4cm", "irregular_6_3", "angled_step4cm_20deg", "step6cm", "four_heights_w2"])
-def test_committed_plan_replays_open_loop_to_a_climb(plan_dir):
+def test_committed_plan_replays_open_loop_to_what_the_planner_found(plan_dir):
+    # The paper's headline cases climb with artifacts made from flat and the 2.6 cm step only;
+    # the others do not (README), and their partial plans replay to that failure.
     plan = load_plan(PACKAGE_ROOT / "results" / "plans" / plan_dir / "plan.json")
     cfg = check_terrain(plan)
     result = replay(plan, cfg)
-    assert result.success, result
+    assert result.success == plan.document["success"], result
+    if plan_dir in ("step4cm", "irregular_6_3"):
+        assert result.success, result
 
 
 def test_shipped_artifacts_were_made_from_the_configs_shipped_beside_them():

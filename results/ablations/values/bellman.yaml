@@ -5,31 +5,33 @@ provenance:
     1 --gamma 0.9 --out results/ablations/values/bellman.yaml
   seed: 0
   package_version: 0.1.0
-  created_utc: '2026-12-12T09:10:13Z'
+  created_utc: '2026-12-16T09:21:37Z'
   configs:
-    labels: {path: configs/labels/step2_6cm.yaml, sha256: 59d3e1e6d143e415d6a793efce9e5c657122bc3889079f0ee755b4b7e3d774c3}
+    labels: {path: configs/labels/step2_6cm.yaml, sha256: 22c8459041368025637a7dc869a0435138909b05a4824ad44569490f0849a77b}
 method: bellman
 alpha: 0.001
 beta: 1.0
 gamma: 0.9
-delta: -1.9072174173243113
-weights: {cg_to_goal: 1.4688543011225212, feet_to_goal_mean: 0.862530905502452, one_minus_cos_roll: 347.8687979328913,
-  one_minus_cos_pitch: 1257.0231879498292, one_minus_cos_yaw: -419.36848634156246, max_knee: 1.0694663965849587,
-  roughness_lf: 0.17488915262384763, roughness_rf: -0.5057615829488095, roughness_lr: -1.9123488175604388e-15,
-  roughness_rr: 0.35758673978579997, curvature_lf: -0.011943021271674294, curvature_rf: -0.03239179926588999,
-  curvature_lr: -5.662224848872748e-18, curvature_rr: -0.010080195319299913, foot_height_range: 1.080747284698609,
-  support_area: 33.27390715430185, support_inradius: 27.448734400550812, dist_lf_rf: 23.110152304878884,
-  dist_lf_lr: 5.086738971653141, dist_lf_rr: 20.86992255529139, dist_rf_lr: 9.66512512927699, dist_rf_rr: 4.7085120115470165,
-  dist_lr_rr: 9.072460561793697, next_lf: -0.4400623539178295, next_rf: 0.3197823134855354, next_lr: -0.09504211051535533,
-  next_rr: 0.2702526704581208, bias: 0.023784423103505682}
-scale: {cg_to_goal: 0.09956397858413579, feet_to_goal_mean: 0.0861759554258683, one_minus_cos_roll: 0.0009174471395802392,
-  one_minus_cos_pitch: 0.0001351433890061485, one_minus_cos_yaw: 0.0010172399064021474, max_knee: 0.2584954565083014,
-  roughness_lf: 0.31743680930530294, roughness_rf: 0.23352046213826438, roughness_lr: 0.24310726541764455,
-  roughness_rr: 0.43463277504121794, curvature_lf: 15.066935903436038, curvature_rf: 11.445206841829952,
-  curvature_lr: 6.621672741885501, curvature_rr: 20.598894267228957, foot_height_range: 0.011949907048291407,
-  support_area: 0.005252326003990155, support_inradius: 0.009661056522858934, dist_lf_rf: 0.013550242865958703,
-  dist_lf_lr: 0.046793163464298154, dist_lf_rr: 0.02625473240021003, dist_rf_lr: 0.029046590552000554,
-  dist_rf_rr: 0.05153930141418448, dist_lr_rr: 0.033305541657483076, next_lf: 0.4240732024848526, next_rf: 0.44126979666266947,
-  next_lr: 0.40396235806655956, next_rr: 0.45588205040070345, bias: 1.0}
-diagnostics: {status: closed_form, n_tuples: 224, n_satisfied: 196, bellman_rmse: 0.00011352102825677576}
-info: {standardize: true}
+delta: -4.8971019342158915
+weights: {cg_to_goal: 19.344261672630076, feet_to_goal_mean: 15.7976265653602, one_minus_cos_roll: -24.879727461205388,
+  one_minus_cos_pitch: 1301.1307039428843, one_minus_cos_yaw: -173.7315884630691, max_knee: -2.9536562974790157,
+  roughness_lf: -0.5263163634623329, roughness_rf: -1.663654745770317, roughness_lr: -0.3128896907499863,
+  roughness_rr: -0.07856288789044984, curvature_lf: 0.013494062591664907, curvature_rf: -0.05426178086256327,
+  curvature_lr: 0.018208290207712252, curvature_rr: 0.004605943472052933, foot_height_range: 1.6121020452480255,
+  support_area: -33.23584138897063, support_inradius: 93.82458269231856, dist_lf_rf: -34.05939833586531,
+  dist_lf_lr: 12.480668172750224, dist_lf_rr: 35.72404646021779, dist_rf_lr: 7.818393356795676, dist_rf_rr: 15.236388693985761,
+  dist_lr_rr: -2.5529262573451375, next_lf: -0.07638278871404836, next_rf: 1.4311510642469472, next_lr: 0.7112069515115496,
+  next_rr: -0.49257067792221726, bias: 0.28673239445768955}
+scale: {cg_to_goal: 0.09629984864016193, feet_to_goal_mean: 0.0920205882857498, one_minus_cos_roll: 0.003950795811022479,
+  one_minus_cos_pitch: 0.00034054961007445585, one_minus_cos_yaw: 0.0043639363784033726, max_knee: 0.21459204663357745,
+  roughness_lf: 0.976988178094281, roughness_rf: 0.23801400374167286, roughness_lr: 0.24772369970047586,
+  roughness_rr: 1.0548994880724953, curvature_lf: 23.91322110871277, curvature_rf: 14.124923126358803,
+  curvature_lr: 12.73714001384168, curvature_rr: 13.50085718941344, foot_height_range: 0.012074082074475414,
+  support_area: 0.004386887063964166, support_inradius: 0.008012201767373002, dist_lf_rf: 0.014837793348597934,
+  dist_lf_lr: 0.034921922297291824, dist_lf_rr: 0.02030506300062743, dist_rf_lr: 0.026865962859275196,
+  dist_rf_rr: 0.03305849279192981, dist_lr_rr: 0.026641126779001798, next_lf: 0.4291848752677025, next_rf: 0.438978908941769,
+  next_lr: 0.415739709641553, next_rr: 0.44583781735009137, bias: 1.0}
+diagnostics: {status: closed_form, n_tuples: 486, n_satisfied: 380, bellman_rmse: 0.0013251511416690746}
+info: {feature_scaling: 'standardised: the fit solved for theta_z on z = phi / scale (the ridge term penalises
+    theta_z); weights = theta_z / scale apply to the raw features, V = weights . phi', standardize: true,
+  n_fixed_by_reward: 19}

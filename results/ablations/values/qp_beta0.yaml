@@ -5,32 +5,34 @@ provenance:
     0 --gamma 0.9 --out results/ablations/values/qp_beta0.yaml
   seed: 0
   package_version: 0.1.0
-  created_utc: '2026-12-12T09:09:47Z'
+  created_utc: '2026-12-16T09:21:28Z'
   configs:
-    labels: {path: configs/labels/step2_6cm.yaml, sha256: 59d3e1e6d143e415d6a793efce9e5c657122bc3889079f0ee755b4b7e3d774c3}
+    labels: {path: configs/labels/step2_6cm.yaml, sha256: 22c8459041368025637a7dc869a0435138909b05a4824ad44569490f0849a77b}
 method: qp
 alpha: 0.001
 beta: 0.0
 gamma: 0.9
-delta: 0.07638464049538006
-weights: {cg_to_goal: 62.87409167501199, feet_to_goal_mean: 12.702720889194119, one_minus_cos_roll: 264.5263036827926,
-  one_minus_cos_pitch: -60.08115072429347, one_minus_cos_yaw: -26.59284880587576, max_knee: 0.5498615640121345,
-  roughness_lf: -0.4271652073928787, roughness_rf: -6.792816504371086e-06, roughness_lr: -0.04055266181114293,
-  roughness_rr: -1.0326629042631117, curvature_lf: -0.035483687662586035, curvature_rf: -4.027972510585441e-07,
-  curvature_lr: -0.0034546226979887125, curvature_rr: -0.033494924928730456, foot_height_range: 34.063208432082725,
-  support_area: -195.13968099316622, support_inradius: 251.1712882532724, dist_lf_rf: -0.3742403632156214,
-  dist_lf_lr: 15.458852396125655, dist_lf_rr: -35.627835874719985, dist_rf_lr: -16.798683062694632, dist_rf_rr: 23.170911915355706,
-  dist_lr_rr: 12.284123784221542, next_lf: 1.0961454354653918e-11, next_rf: 2.3966793536754937e-12, next_lr: -3.1901996147411684e-12,
-  next_rr: -7.477190336769771e-12, bias: 2.364673812362925e-13}
-scale: {cg_to_goal: 0.09956397858413579, feet_to_goal_mean: 0.0861759554258683, one_minus_cos_roll: 0.0009174471395802392,
-  one_minus_cos_pitch: 0.0001351433890061485, one_minus_cos_yaw: 0.0010172399064021474, max_knee: 0.2584954565083014,
-  roughness_lf: 0.31743680930530294, roughness_rf: 0.23352046213826438, roughness_lr: 0.24310726541764455,
-  roughness_rr: 0.43463277504121794, curvature_lf: 15.066935903436038, curvature_rf: 11.445206841829952,
-  curvature_lr: 6.621672741885501, curvature_rr: 20.598894267228957, foot_height_range: 0.011949907048291407,
-  support_area: 0.005252326003990155, support_inradius: 0.009661056522858934, dist_lf_rf: 0.013550242865958703,
-  dist_lf_lr: 0.046793163464298154, dist_lf_rr: 0.02625473240021003, dist_rf_lr: 0.029046590552000554,
-  dist_rf_rr: 0.05153930141418448, dist_lr_rr: 0.033305541657483076, next_lf: 0.4240732024848526, next_rf: 0.44126979666266947,
-  next_lr: 0.40396235806655956, next_rr: 0.45588205040070345, bias: 1.0}
-diagnostics: {status: optimal, n_tuples: 224, n_satisfied: 224, bellman_rmse: 1.4290749712083772}
-info: {solver: CLARABEL, solve_time_s: 0.014904310999554582, standardize: true, objective: 0.024602222041545947,
-  bellman_term: 20.42255273334225, ridge_term: 51.78241845383411}
+delta: -0.02763264550505423
+weights: {cg_to_goal: 100.06008643446265, feet_to_goal_mean: -2.6711647617101035, one_minus_cos_roll: 25.460144308890424,
+  one_minus_cos_pitch: 106.29218595268378, one_minus_cos_yaw: 11.108276962927205, max_knee: 0.038585351458508645,
+  roughness_lf: 0.28896909984781716, roughness_rf: 0.06690910973691586, roughness_lr: -0.06770728208607213,
+  roughness_rr: 1.3003247258569141e-05, curvature_lf: -0.009743435897346235, curvature_rf: -0.00048604793494225646,
+  curvature_lr: -0.005259495431595794, curvature_rr: -0.0006294915322855307, foot_height_range: 11.757187202978876,
+  support_area: -384.78017361568885, support_inradius: 290.0051618763213, dist_lf_rf: -28.47041145760809,
+  dist_lf_lr: -12.455282264227883, dist_lf_rr: 27.31412749214009, dist_rf_lr: 27.47326845909381, dist_rf_rr: -11.360489206792781,
+  dist_lr_rr: -6.56655205109477, next_lf: 2.9615460632561326, next_rf: -5.6942371638450816e-08, next_lr: 8.089377478726517e-10,
+  next_rr: 0.8173798581620916, bias: 0.707987464214283}
+scale: {cg_to_goal: 0.09629984864016193, feet_to_goal_mean: 0.0920205882857498, one_minus_cos_roll: 0.003950795811022479,
+  one_minus_cos_pitch: 0.00034054961007445585, one_minus_cos_yaw: 0.0043639363784033726, max_knee: 0.21459204663357745,
+  roughness_lf: 0.976988178094281, roughness_rf: 0.23801400374167286, roughness_lr: 0.24772369970047586,
+  roughness_rr: 1.0548994880724953, curvature_lf: 23.91322110871277, curvature_rf: 14.124923126358803,
+  curvature_lr: 12.73714001384168, curvature_rr: 13.50085718941344, foot_height_range: 0.012074082074475414,
+  support_area: 0.004386887063964166, support_inradius: 0.008012201767373002, dist_lf_rf: 0.014837793348597934,
+  dist_lf_lr: 0.034921922297291824, dist_lf_rr: 0.02030506300062743, dist_rf_lr: 0.026865962859275196,
+  dist_rf_rr: 0.03305849279192981, dist_lr_rr: 0.026641126779001798, next_lf: 0.4291848752677025, next_rf: 0.438978908941769,
+  next_lr: 0.415739709641553, next_rr: 0.44583781735009137, bias: 1.0}
+diagnostics: {status: optimal, n_tuples: 486, n_satisfied: 453, bellman_rmse: 2.5294169934535624}
+info: {feature_scaling: 'standardised: the fit solved for theta_z on z = phi / scale (the ridge term penalises
+    theta_z); weights = theta_z / scale apply to the raw features, V = weights . phi', solver: CLARABEL,
+  solve_time_s: 0.03182479899987811, standardize: true, objective: -0.13260390379651232, bellman_term: 115.16310588188993,
+  ridge_term: 104.97125829145808, n_fixed_by_reward: 19}

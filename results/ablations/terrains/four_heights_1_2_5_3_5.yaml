@@ -1,0 +1,19 @@
+# quadclimb terrain (written by quadclimb.config.dump_terrain)
+name: four_heights_1_2_5_3_5
+description: 'Four heights: ground, 1 cm ahead-left, 2.5 cm ahead-right, 3.5 cm behind them (generated).'
+start: {x: 0.0, y: 0.0, yaw_deg: 0.0}
+goal: {x: 0.27}
+friction: 1.0
+boxes:
+- name: left_1cm
+  center: [0.175, 0.2, 0.005]
+  size: [0.15, 0.4, 0.01]
+  yaw_deg: 0.0
+- name: right_2_5cm
+  center: [0.175, -0.2, 0.0125]
+  size: [0.15, 0.4, 0.025]
+  yaw_deg: 0.0
+- name: far_3_5cm
+  center: [0.4, 0.0, 0.0175]
+  size: [0.3, 0.8, 0.035]
+  yaw_deg: 0.0
