@@ -63,7 +63,14 @@ from quadclimb.config import TerrainConfig, load_terrain, resolve_obstacle
 from quadclimb.highlevel.commands import planner_settings as command_planner_settings
 from quadclimb.highlevel.features import FEATURE_NAMES
 from quadclimb.highlevel.mdp import FootAction, FootstepMDP, PlannerSettings, PlanState
-from quadclimb.highlevel.plan_io import LoadedPlan, check_terrain, load_plan, write_plan
+from quadclimb.highlevel.plan_io import (
+    LoadedPlan,
+    check_terrain,
+    load_plan,
+    start_arrays,
+    world_setting_arrays,
+    write_plan,
+)
 from quadclimb.highlevel.planner import BeamExpander, plan_footsteps
 from quadclimb.highlevel.search import SearchInterrupted, beam_search
 from quadclimb.highlevel.value import load_value
@@ -666,21 +673,12 @@ class ClosedLoopRun:
         world, s, root = self.world, self.world.settings, self.start
         boxes = self.robot_terrain.boxes
         return {
-            "joint_names": np.array(world.robot.joint_names),
-            "q0": root.q, "qdot0": root.qdot, "base_pos0": root.base_pos, "base_quat0": root.base_quat,
-            "base_lin_vel0": root.base_lin_vel, "base_ang_vel0": root.base_ang_vel, "targets0": root.targets,
+            **start_arrays(root),
             **self.trajectory.arrays(),
-            "sim_timestep": np.float64(s.timestep),
-            "steps_per_control": np.int64(s.steps_per_control),
-            "servo_force": np.float64(s.servo_force),
+            **world_setting_arrays(s, world.friction["links"], self.robot_terrain.friction),
+            # what the noisy world draws per servo, foot and link, beside the nominal values above
             "servo_forces": np.array(world.servo_forces),
-            "servo_max_velocity": np.float64(s.servo_max_velocity),
-            "position_gain": np.float64(s.position_gain),
-            "velocity_gain": np.float64(s.velocity_gain),
-            "foot_friction": np.float64(s.foot_friction),
             "foot_frictions": world.foot_frictions,
-            "link_friction": np.float64(world.friction["links"]),
-            "terrain_friction": np.float64(self.robot_terrain.friction),
             "friction_anchor": np.int64(1),
             "solver_iterations": np.int64(s.solver_iterations),
             "gravity": np.float64(s.gravity),

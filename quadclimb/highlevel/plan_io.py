@@ -383,7 +383,20 @@ def trajectory_arrays(result: PlanResult, world_settings, terrain_friction: floa
     q = np.concatenate([o.joint_positions for o in outcomes]) if outcomes else empty12
     rpy = np.concatenate([o.body_rpy for o in outcomes]) if outcomes else np.zeros((0, 3))
     index = np.concatenate([np.full(o.control_steps, k) for k, o in enumerate(outcomes)]) if outcomes else np.zeros(0, int)
-    s = world_settings
+    return {
+        **start_arrays(root),
+        "q_target": q_target,
+        "base_pos": base_pos,
+        "base_quat": quaternions_from_rpy(rpy),
+        "q": q,
+        "footstep_index": index.astype(np.int64),
+        **world_setting_arrays(world_settings, world_settings.link_friction, terrain_friction),
+    }
+
+
+def start_arrays(root: CompactState) -> dict[str, np.ndarray]:
+    """The trajectory.npz arrays of the state a replay starts from (DESIGN.md), and the joint
+    order of every joint array."""
     return {
         "joint_names": np.array(load_robot().joint_names),
         "q0": root.q,
@@ -393,11 +406,12 @@ def trajectory_arrays(result: PlanResult, world_settings, terrain_friction: floa
         "base_lin_vel0": root.base_lin_vel,
         "base_ang_vel0": root.base_ang_vel,
         "targets0": root.targets,
-        "q_target": q_target,
-        "base_pos": base_pos,
-        "base_quat": quaternions_from_rpy(rpy),
-        "q": q,
-        "footstep_index": index.astype(np.int64),
+    }
+
+
+def world_setting_arrays(s: SimSettings, link_friction: float, terrain_friction: float) -> dict[str, np.ndarray]:
+    """The trajectory.npz arrays of the simulator settings a replay needs (DESIGN.md)."""
+    return {
         "sim_timestep": np.float64(s.timestep),
         "steps_per_control": np.int64(s.steps_per_control),
         "servo_force": np.float64(s.servo_force),
@@ -405,7 +419,7 @@ def trajectory_arrays(result: PlanResult, world_settings, terrain_friction: floa
         "position_gain": np.float64(s.position_gain),
         "velocity_gain": np.float64(s.velocity_gain),
         "foot_friction": np.float64(s.foot_friction),
-        "link_friction": np.float64(s.link_friction),
+        "link_friction": np.float64(link_friction),
         "terrain_friction": np.float64(terrain_friction),
     }
 

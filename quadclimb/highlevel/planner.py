@@ -49,9 +49,7 @@ class ExpandJob:
     with `FootstepMDP.step_many`, which simulates their common centering phase once."""
 
     obstacle: Path
-    params: tuple[float, ...]
-    pitch_weight: float
-    surface_distance: str
+    params: tuple  # ControllerParams.to_message(): the 20-vector and the options
     settings: PlannerSettings
     state: PlanState
     actions: tuple[FootAction, ...]
@@ -61,9 +59,7 @@ class ExpandJob:
         """The job that runs `actions` from `state` in a copy of `mdp`."""
         if mdp.cfg.path is None:
             raise ValueError("the terrain must come from a file (workers load it by path)")
-        params = tuple(float(v) for v in mdp.params.to_vector())
-        options = mdp.params
-        return cls(mdp.cfg.path, params, float(options.pitch_weight), options.surface_distance, mdp.settings, state, actions)
+        return cls(mdp.cfg.path, mdp.params.to_message(), mdp.settings, state, actions)
 
     @property
     def action(self) -> FootAction:
@@ -80,11 +76,9 @@ class MDPCache:
         self._mdps: dict[tuple, FootstepMDP] = {}
 
     def get(self, job: ExpandJob) -> FootstepMDP:
-        key = (str(job.obstacle), job.params, job.pitch_weight, job.surface_distance, job.settings)
+        key = (str(job.obstacle), job.params, job.settings)
         if key not in self._mdps:
-            controller = ControllerParams.from_vector(
-                np.asarray(job.params), pitch_weight=job.pitch_weight, surface_distance=job.surface_distance
-            )
+            controller = ControllerParams.from_message(job.params)
             self._mdps[key] = FootstepMDP(load_terrain(job.obstacle), controller, job.settings)
         return self._mdps[key]
 

@@ -146,6 +146,17 @@ class ControllerParams:
         """The settings that are not searched, by name, as files and plans record them."""
         return {"pitch_weight": self.pitch_weight, "surface_distance": self.surface_distance}
 
+    def to_message(self) -> tuple[tuple[float, ...], tuple[tuple[str, float | str], ...]]:
+        """These parameters as plain, hashable data for a worker job (the 20-vector and the
+        options); `from_message` rebuilds them exactly. A new option travels without the jobs
+        changing."""
+        return tuple(float(v) for v in self.to_vector()), tuple(self.options().items())
+
+    @classmethod
+    def from_message(cls, message: tuple[tuple[float, ...], tuple[tuple[str, float | str], ...]]) -> ControllerParams:
+        vector, options = message
+        return cls.from_vector(np.asarray(vector), **dict(options))
+
     def to_vector(self) -> np.ndarray:
         """The 20 searched parameters as floats, in PARAM_NAMES order (pitch_weight excluded)."""
         return np.array([float(getattr(self, n)) for n in PARAM_NAMES])

@@ -119,15 +119,13 @@ def run_task_move(
 class Rollout:
     """One (parameters, task, scenario) evaluation, small enough to send between processes."""
 
-    params: tuple[float, ...]  # the 20-vector
-    pitch_weight: float
-    surface_distance: str
+    params: tuple  # ControllerParams.to_message(): the 20-vector and the options
     task: FootTask
     scenario: Scenario
 
     @classmethod
     def of(cls, params: ControllerParams, task: FootTask, scenario: Scenario) -> Rollout:
-        return cls(tuple(params.to_vector()), params.pitch_weight, params.surface_distance, task, scenario)
+        return cls(params.to_message(), task, scenario)
 
 
 @dataclass(frozen=True)
@@ -142,9 +140,7 @@ class RolloutResult:
 
 def run_rollout(pool: WorldPool, rollout: Rollout) -> RolloutResult:
     """Run one single-foot move in this worker's pool. Module-level so workers can unpickle it."""
-    params = ControllerParams.from_vector(
-        np.asarray(rollout.params), pitch_weight=rollout.pitch_weight, surface_distance=rollout.surface_distance
-    )
+    params = ControllerParams.from_message(rollout.params)
     outcome = run_task_move(pool, rollout.task, params, rollout.scenario)
     return RolloutResult(
         task=rollout.task.name,
