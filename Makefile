@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: help setup demo lint test test-all bench clean lock check-install artifacts train-lowlevel labels value value-sweep eval-lowlevel plans reproduce reproduce-screened reproduce-exhaustive
+.PHONY: help setup demo lint test test-all bench clean lock check-install artifacts train-lowlevel labels value value-sweep eval-lowlevel plans reproduce robustness reproduce-screened reproduce-exhaustive
 
 help:  ## list the targets
 	@grep -E '^[a-zA-Z_-]+:.*## ' $(MAKEFILE_LIST) | sed -E 's/:.*## /\t/' | expand -t 22
@@ -115,6 +115,11 @@ reproduce: $(STAMP)  ## the paper's experiments: suites paper, ablations, baseli
 	$(QC) bench-suite --suite configs/suites/paper.yaml --workers 2
 	$(QC) bench-suite --suite configs/suites/ablations.yaml --workers 2
 	$(QC) bench-suite --suite configs/suites/baselines.yaml --workers 2
+
+# Issue 12: each family's nominal plan open-loop and closed-loop under mild and hard noise, seeds
+# 1-10. Finished runs are kept: an interrupted run continues with the same command.
+robustness: $(STAMP)  ## climbs under noise, open vs closed loop -> results/robustness/ (~40 min on 2 cores)
+	$(QC) bench-suite --suite configs/suites/robustness.yaml --workers 2
 
 reproduce-screened: $(STAMP)  ## the paper suite with the default (screened) planner -> results/paper_screened/ (make bench compares moves)
 	$(QC) bench-suite --suite configs/suites/paper.yaml --workers 2 --out results/paper_screened

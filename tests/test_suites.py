@@ -132,6 +132,11 @@ def test_a_killed_run_keeps_its_finished_cells(tmp_path: Path):
         (("replay_noise_seeds: 2", "replay_noise_seeds: two"), "replay_noise_seeds"),
         (("- {obstacle: step4cm}", "- {family: four_heights, heights_cm: [[1.5, 3]]}"), "obstacles[1].heights_cm[0]"),
         (("- {obstacle: step4cm}", "- {family: four_heights, heights_cm: [[1.5, 3, 0]]}"), "obstacles[1].heights_cm[0]"),
+        (("replay_noise_seeds: 2", "robustness: {method: beam9, noise: [mild]}"), "robustness.method"),
+        (("replay_noise_seeds: 2", "robustness: {method: beam2, noise: [nosuch]}"), "robustness.noise[0]"),
+        (("replay_noise_seeds: 2", "robustness: {method: beam2, noise: [mild], seeds: 0}"), "robustness.seeds"),
+        (("replay_noise_seeds: 2", "robustness: {method: beam2, noise: [mild], modes: [sideways]}"), "robustness.modes"),
+        (("replay_noise_seeds: 2", "robustness: {method: beam2, noise: [mild], budget: 3}"), "robustness"),
     ],
 )
 def test_bad_suite_files_exit_2_with_one_line(tmp_path: Path, change, key):
@@ -180,6 +185,11 @@ def test_shipped_suites_load():
     assert angles == [-30, -20, -10, 10, 20, 30]
     assert {m.value.label() for m in load_suite(root / "ablations.yaml").methods if m.value} == {"qp_beta0", "bellman", "td_lr0.002"}
     assert any(m.planner == "rrt" and m.budget_factor >= 10 for m in load_suite(root / "baselines.yaml").methods)
+    # Issue 12: every family of the paper suite, >= 10 seeds, mild and hard, open vs closed loop.
+    robustness = load_suite(root / "robustness.yaml")
+    assert {o.family for o in robustness.obstacles} == {o.family for o in paper.obstacles} - {"file"} | {"four_heights"}
+    assert len(robustness.robustness.seeds) >= 10 and robustness.robustness.noise == ("mild", "hard")
+    assert robustness.robustness.modes == ("open_loop", "closed_loop")
 
 
 # ---------------------------------------------------------------------------------------------

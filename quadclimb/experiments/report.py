@@ -65,7 +65,44 @@ def results_markdown(document: dict[str, Any]) -> str:
               "every control step of every footstep (negative while the moving foot is still down); max torque is "
               "over the noise-free open-loop replay; the failure kind says how the search stopped and what its "
               "deepest failed moves failed of.", ""]
+    lines += robustness_markdown(document.get("robustness"))
     return "\n".join(lines)
+
+
+def robustness_markdown(section: dict[str, Any] | None) -> list[str]:
+    """Markdown lines for a suite's robustness runs (`experiments/robustness.py`): success per
+    obstacle family, mode and noise level with the failure kinds, then per obstacle."""
+    if not section:
+        return []
+    runs = section["runs"]
+    seeds = section["seeds"]
+    lines = ["", f"## Under noise: open-loop replay vs closed loop ({section['method']} nominal plans, seeds "
+                 f"{seeds[0]}-{seeds[-1]}, {len(runs)} runs, {section['wall_s']:.0f} s of run wall time)", "",
+             "| family | mode | noise | climbs | rate | failure kinds | footsteps (median, climbs) | replans (median) | wall per climb (median) |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    level_order = {Path(level).stem: i for i, level in enumerate(section["noise"])}
+    for r in sorted(section["rates"], key=lambda r: (r["family"], level_order.get(r["noise"], 0), r["mode"] != "open_loop")):
+        kinds = ", ".join(f"{k} {n}" for k, n in r["failure_kinds"].items()) or "-"
+        lines.append(f"| {r['family']} | {r['mode'].replace('_', '-')} | {r['noise']} | {r['climbs']}/{r['runs']} | "
+                     f"{100 * r['climbs'] / r['runs']:.0f}% | {kinds} | {_fmt(r['median_footsteps'], '', 0)} | "
+                     f"{_fmt(r['median_replans'], '', 0)} | {_fmt(r['median_wall_s'], ' s')} |")
+    totals: dict[tuple[str, str], list[bool]] = {}
+    by_obstacle: dict[str, dict[tuple[str, str], list[bool]]] = {}
+    for run in runs:
+        totals.setdefault((run["mode"], run["noise"]), []).append(run["success"])
+        by_obstacle.setdefault(run["obstacle"], {}).setdefault((run["mode"], run["noise"]), []).append(run["success"])
+    columns = sorted(totals, key=lambda k: (level_order.get(k[1], 0), k[0] != "open_loop"))
+    lines += ["", "Per obstacle (climbs / seeds):", "",
+              "| obstacle | " + " | ".join(f"{m.replace('_', '-')} {n}" for m, n in columns) + " |",
+              "|---|" + "---|" * len(columns)]
+    for obstacle, by_key in by_obstacle.items():
+        lines.append(f"| `{obstacle}` | " + " | ".join(f"{sum(by_key.get(k, []))}/{len(by_key.get(k, []))}" for k in columns) + " |")
+    lines.append("| all | " + " | ".join(f"**{sum(totals[k])}/{len(totals[k])}** ({100 * sum(totals[k]) / len(totals[k]):.0f}%)"
+                                         for k in columns) + " |")
+    lines += ["", "Both modes of one seed meet one noisy world (the same moved boxes, friction, masses, torque caps "
+                  "and servo-noise stream); `no_plan`: the planner found no climb in its own noise-free world, so "
+                  "neither mode is run. Wall per climb is one run's, in one worker process.", ""]
+    return lines
 
 
 def success_rates(cells: list[dict[str, Any]]) -> list[str]:
@@ -134,6 +171,25 @@ def write_report(out: Path) -> list[Path]:
         ax.set_ylabel("PEGASUS objective")
         ax.set_title("policy search behind the shipped controller")
         save(fig, "learning_curve.png")
+
+    section = document.get("robustness")
+    if section and section["runs"]:
+        fig, ax = plt.subplots(figsize=(5, 3.2))
+        levels = ["none"] + list(section["noise"])  # the noise-free climbs: the nominal plans
+        nominal = {c["obstacle"]: c["success"] for c in cells if c["method"] == section["method"]}
+        for mode, style in (("open_loop", "s--"), ("closed_loop", "o-")):
+            rates = [100 * sum(nominal.values()) / max(1, len(nominal))]
+            for level in section["noise"]:
+                outcomes = [r["success"] for r in section["runs"] if r["mode"] == mode and r["noise"] == level]
+                rates.append(100 * sum(outcomes) / len(outcomes) if outcomes else float("nan"))
+            ax.plot(range(len(levels)), rates, style, label=mode.replace("_", "-"))
+        ax.set_xticks(range(len(levels)), levels)
+        ax.set_xlabel("noise level (none: the planner's own world)")
+        ax.set_ylabel("runs that climb (%)")
+        ax.set_ylim(-5, 105)
+        ax.legend(fontsize=8)
+        ax.set_title(f"{document['suite']}: success vs noise ({len(nominal)} obstacles)", fontsize=9)
+        save(fig, "success_vs_noise.png")
 
     for c in cells + document.get("max_height", {}).get("cells", []):
         written.append(plot_top_view(out, c, plt))

@@ -11,7 +11,10 @@ Layout of the output directory:
   fitted from, the planner settings, the noisy replays asked for, the package version); a cell
   whose inputs differ from the run's is stale, and the run recomputes it and says which changed
   (`--fresh` recomputes every cell);
-- `results.json` (`{"suite", "cells": [...], "max_height": ...}`), rewritten after every cell.
+- `results.json` (`{"suite", "cells": [...], "max_height": ..., "robustness": ...}`), rewritten
+  after every cell;
+- with a `robustness:` section, each nominal cell's runs under noise in its `robustness/`
+  directory (`experiments/robustness.py`), run after the cells, and their rates in results.json.
 
 Cells run one after another; each plan expands its nodes in the suite's worker processes.
 """
@@ -31,6 +34,7 @@ from quadclimb import __version__
 from quadclimb.artifacts import atomic_write_text, provenance, sha256_file
 from quadclimb.baselines.rrt import RRTSettings, rrt_plan
 from quadclimb.config import dump_terrain, load_terrain
+from quadclimb.experiments import robustness as rb
 from quadclimb.experiments.suites import MethodSpec, ObstacleSpec, Suite, step_terrain
 from quadclimb.highlevel.commands import run_fit_value
 from quadclimb.highlevel.features import FEATURE_NAMES
@@ -86,6 +90,7 @@ class SuiteRun:
         self.params_path = Path(params_path)
         self.params = load_params(self.params_path)
         self.recomputed: list[tuple[str, str]] = []  # cells this run computed (not loaded)
+        self.robustness_runs: list[dict[str, Any]] = []  # after `run`, with a robustness section
         self.stale: dict[tuple[str, str], str] = {}  # cells found stale, and why
 
     # -- inputs ---------------------------------------------------------------------------
@@ -272,7 +277,45 @@ class SuiteRun:
             if self.on_cell is not None:
                 self.on_cell(k, len(cells))
         max_height = self.max_height(done) if self.suite.max_height else None
+        if self.suite.robustness is not None:
+            self.robustness_runs = self.run_robustness(done)
         return self.write_results(done, max_height)
+
+    def run_robustness(self, done: dict[tuple[str, str], dict]) -> list[dict[str, Any]]:
+        """Every (obstacle, level, seed, mode) run of the suite's `robustness:` section, finished
+        ones kept (`robustness.load_run`), the rest one per worker."""
+        spec = self.suite.robustness
+        runs: list[dict[str, Any] | None] = []
+        jobs: list[tuple[int, rb.RunJob]] = []
+        stale: collections.Counter[str] = collections.Counter()
+        for obstacle, method in self.suite.cells:
+            if method != spec.method:
+                continue
+            directory = cell_dir(self.out, obstacle, method)
+            plan_json = directory / "plan.json"
+            value_path = self.value_path(self.suite.method(method))
+            for level in spec.noise:
+                for mode in spec.modes:
+                    for seed in spec.seeds:
+                        path = rb.run_file(directory, spec.level_name(level), mode, seed)
+                        inputs = rb.run_inputs(plan_json, level, seed, mode, self.params.to_record(), value_path)
+                        record, why = (None, "--fresh") if self.fresh else rb.load_run(path, inputs)
+                        if why:
+                            stale[why] += 1
+                        runs.append(record)
+                        if record is None:
+                            jobs.append((len(runs) - 1, rb.RunJob(obstacle, done[(obstacle, method)]["family"], level, seed, mode,
+                                                                  str(plan_json), str(self.params_path), str(value_path),
+                                                                  str(path), inputs)))
+        for why, count in stale.items():
+            self.say(f"robustness: {count} runs stale ({why})")
+        self.say(f"robustness: {len(runs) - len(jobs)} of {len(runs)} runs kept, running {len(jobs)} ...")
+        if jobs:
+            results = self.executor.map(rb.run_one, [job for _, job in jobs], chunksize=1,
+                                        progress=lambda n: self.say(f"robustness: {n}/{len(jobs)} runs done") if n % 10 == 0 else None)
+            for (index, _), record in zip(jobs, results):
+                runs[index] = record
+        return [r for r in runs if r is not None]
 
     def max_height(self, done: dict[tuple[str, str], dict]) -> dict[str, Any]:
         """Bisection on the step height: the tallest step the shipped controller climbs with
@@ -322,6 +365,12 @@ class SuiteRun:
                     "workers": sorted({c.get("workers", getattr(self.executor, "workers", 1)) for c in cells + probes})}
         if max_height is not None:
             document["max_height"] = {**max_height, "cells": probes}
+        if self.robustness_runs:
+            spec = self.suite.robustness
+            document["robustness"] = {"method": spec.method, "noise": list(spec.noise), "seeds": list(spec.seeds),
+                                      "modes": list(spec.modes), "rates": rb.rates(self.robustness_runs),
+                                      "wall_s": round(sum(r["wall_s"] for r in self.robustness_runs), 1),
+                                      "runs": [{k: v for k, v in r.items() if k not in ("inputs", "reasons", "world")} for r in self.robustness_runs]}
         atomic_write_text(self.out / "results.json", json.dumps(document, indent=1) + "\n")
         return document
 

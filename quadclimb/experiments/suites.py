@@ -21,6 +21,11 @@ methods:
 replay_noise_seeds: 10            # open-loop replays under noise per successful plan
 gifs: false                       # render climb.gif for each success
 max_height: {low_cm: 6, high_cm: 12, tolerance_cm: 0.5, method: beam10}   # optional bisection
+robustness:                       # optional (issue 12; experiments/robustness.py)
+  method: beam10                  # whose cell is each obstacle's nominal plan
+  noise: [mild, hard]             # noise levels (configs/noise/ names or files)
+  seeds: 10                       # seeds 1..10, or a list
+  modes: [open_loop, closed_loop]
 ```
 
 `value:` refits eq. 10 on the shipped labels (`configs/labels/step2_6cm.yaml`) with the shipped
@@ -35,7 +40,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from quadclimb.config import load_terrain, resolve_obstacle
+from quadclimb.config import load_terrain, resolve_noise_level, resolve_obstacle
 from quadclimb.schema import ConfigError, check_mapping, check_number, read_yaml_file
 
 SUITE_KIND = "bench_suite"
@@ -101,6 +106,21 @@ class MaxHeightSpec:
 
 
 @dataclass(frozen=True)
+class RobustnessSpec:
+    method: str  # the method whose cell is the nominal plan
+    noise: tuple[str, ...]  # noise level names or paths
+    seeds: tuple[int, ...]
+    modes: tuple[str, ...]  # of ROBUSTNESS_MODES
+
+    def level_name(self, level: str) -> str:
+        """A level's name in run file names: the file's stem."""
+        return Path(level).stem
+
+
+ROBUSTNESS_MODES = ("open_loop", "closed_loop")
+
+
+@dataclass(frozen=True)
 class Suite:
     name: str
     path: Path
@@ -111,6 +131,7 @@ class Suite:
     max_height: MaxHeightSpec | None = None
     description: str = ""
     cells: tuple[tuple[str, str], ...] = field(default=())  # (obstacle, method) in run order
+    robustness: RobustnessSpec | None = None
 
     def method(self, name: str) -> MethodSpec:
         return next(m for m in self.methods if m.name == name)
@@ -285,11 +306,38 @@ def _method(entry: Any, index: int, file: Path) -> MethodSpec:
     return spec
 
 
+def _robustness(entry: Any, file: Path, method_names: list[str]) -> RobustnessSpec:
+    key = "robustness"
+    entry = check_mapping(entry, file, key, {"method", "noise", "seeds", "modes"})
+    if entry.get("method") not in method_names:
+        raise ConfigError(file, f"{key}.method", f"one of {method_names}, got {entry.get('method')!r}")
+    noise = entry.get("noise")
+    if not isinstance(noise, list) or not noise or not all(isinstance(n, str) for n in noise):
+        raise ConfigError(file, f"{key}.noise", f"a non-empty list of noise level names or files, got {noise!r}")
+    for i, level in enumerate(noise):
+        try:
+            resolve_noise_level(level)
+        except ConfigError as error:
+            raise ConfigError(file, f"{key}.noise[{i}]", error.expected) from None
+    if len({Path(n).stem for n in noise}) != len(noise):
+        raise ConfigError(file, f"{key}.noise", f"levels with different names, got {noise!r}")
+    seeds = entry.get("seeds", 10)
+    if isinstance(seeds, int) and not isinstance(seeds, bool) and 1 <= seeds <= 1000:
+        seeds = list(range(1, seeds + 1))
+    if not isinstance(seeds, list) or not seeds or not all(isinstance(k, int) and not isinstance(k, bool) and k >= 0 for k in seeds) \
+            or len(set(seeds)) != len(seeds):
+        raise ConfigError(file, f"{key}.seeds", f"a count 1-1000 or a list of distinct non-negative integers, got {seeds!r}")
+    modes = entry.get("modes", list(ROBUSTNESS_MODES))
+    if not isinstance(modes, list) or not modes or any(m not in ROBUSTNESS_MODES for m in modes) or len(set(modes)) != len(modes):
+        raise ConfigError(file, f"{key}.modes", f"a list of distinct modes among {list(ROBUSTNESS_MODES)}, got {modes!r}")
+    return RobustnessSpec(entry["method"], tuple(noise), tuple(seeds), tuple(modes))
+
+
 def load_suite(path: str | Path) -> Suite:
     """Read and validate a suite file; every error is one `ConfigError` line."""
     file = Path(path)
     document = check_mapping(read_yaml_file(file), file, "<top level>", {"schema_version", "kind", "name", "description", "obstacles",
-                                                         "methods", "replay_noise_seeds", "gifs", "max_height"})
+                                                         "methods", "replay_noise_seeds", "gifs", "max_height", "robustness"})
     if document.get("kind") != SUITE_KIND:
         raise ConfigError(file, "kind", repr(SUITE_KIND))
     if document.get("schema_version") != SCHEMA_VERSION:
@@ -344,4 +392,8 @@ def load_suite(path: str | Path) -> Suite:
             for o in obstacles:
                 if (o.name, m.name) in cells and (o.name, m.budget_of) not in cells:
                     raise ConfigError(file, f"methods[{i}].budget.of", f"{m.budget_of!r} to run on {o.name!r} too")
-    return Suite(name, file, obstacles, methods, seeds, gifs, max_height, str(document.get("description", "")), tuple(cells))
+    robustness = _robustness(document["robustness"], file, names) if "robustness" in document else None
+    if robustness is not None and not any(m == robustness.method for _, m in cells):
+        raise ConfigError(file, "robustness.method", f"a method that runs on some obstacle, got {robustness.method!r}")
+    return Suite(name, file, obstacles, methods, seeds, gifs, max_height, str(document.get("description", "")), tuple(cells),
+                 robustness)

@@ -28,6 +28,14 @@ mass x U(0.95, 1.05), and Gaussian servo-target noise of std `NoiseModel.servo_n
 rad) for every row and joint, added to the commanded target (never accumulated), drawn from the
 scenario's `rng()`. The same seed gives a bit-identical replay.
 
+Noise level (`world_noise`, issue 12): instead, the world a closed-loop run of the same level and
+seed meets (`scenarios.draw_world_noise`): the boxes moved by the terrain error
+(`perturbed_terrain`), per-foot friction, link masses and torque caps (`apply_world_noise`), and
+the level's servo-target noise on every row from `WorldNoise.servo_rng()`. The robot starts in
+the plan's root state and is judged by the same rule in that world (there is no state estimate:
+nothing is observed). So `quadclimb execute` and this replay of its nominal plan face one world
+for one seed, and their success rates compare seed by seed.
+
 Units: SI (m, s, rad); quaternions xyzw.
 """
 
@@ -52,9 +60,12 @@ from quadclimb.media import mp4_writer, save_gif, save_mp4
 from quadclimb.robot import N_JOINTS, load_robot
 from quadclimb.scenarios import (
     NoiseModel,
+    WorldNoise,
     apply_scenario,
+    apply_world_noise,
     draw_scenario,
     nominal_scenario,
+    perturbed_terrain,
 )
 from quadclimb.sim import World
 from quadclimb.success import climb_failures
@@ -94,6 +105,7 @@ class ReplayResult:
     friction_scale: float = 1.0  # every contact pair's friction, x
     mass_scale: float = 1.0  # body mass, x
     servo_noise_std: float = 0.0  # rad
+    noise_level: str | None = None  # the level of `world_noise`, when replayed in one
     frames: list[np.ndarray] = field(default_factory=list, repr=False)  # (H, W, 3) uint8
     frame_rows: list[int] = field(default_factory=list)  # rows completed when each frame was taken
 
@@ -116,6 +128,7 @@ def replay(
     *,
     noise: NoiseModel = NoiseModel(),
     restart_contacts_at_footsteps: bool = False,
+    world_noise: WorldNoise | None = None,
 ) -> ReplayResult:
     """Replay the plan's servo trajectory open-loop in a fresh simulator of `terrain_cfg`.
 
@@ -130,6 +143,8 @@ def replay(
         width, height: frame size in pixels.
         restart_contacts_at_footsteps: drop contact manifolds at each footstep start as the
             planner did (module docstring); reproduces the planner's measurements exactly.
+        world_noise: replay in the world of a noise level's draw instead (module docstring;
+            from `scenarios.draw_world_noise` for `terrain_cfg`); not with `noise_seed`.
     """
 
     if terrain_cfg.sha256 != plan.obstacle_sha256:
@@ -143,9 +158,17 @@ def replay(
     kin = get_kinematics(robot)
 
     commands = np.array(a["q_target"], dtype=float)
+    if world_noise is not None and noise_seed is not None:
+        raise ValueError("give either noise_seed (a scenario) or world_noise (a noise level's draw), not both")
     scenario = nominal_scenario() if noise_seed is None else draw_scenario(noise_seed, noise)
     if scenario.servo_noise_std > 0.0:
         commands = commands + scenario.rng().normal(0.0, scenario.servo_noise_std, commands.shape)
+    world_cfg = terrain_cfg
+    if world_noise is not None:
+        world_cfg = perturbed_terrain(terrain_cfg, world_noise)
+        servo_std = world_noise.level.servo_noise_rad
+        if servo_std > 0.0:
+            commands = commands + world_noise.servo_rng().normal(0.0, servo_std, commands.shape)
     commands = np.clip(commands, robot.lower, robot.upper)  # what set_targets sends anyway
     restarts = {start for start, _ in plan.footstep_rows[1:]} if restart_contacts_at_footsteps else set()
 
@@ -158,10 +181,12 @@ def replay(
     frame_rows: list[int] = []
     reasons_extra: list[str] = []
     done = 0
-    with World(terrain_cfg, robot, settings) as world:
+    with World(world_cfg, robot, settings) as world:
         # The terrain's nominal friction is its file's, which the plan recorded (the file's hash
-        # has been checked); the scenario scales it once.
+        # has been checked); the scenario (or the level's draw) scales it once.
         apply_scenario(world, scenario)
+        if world_noise is not None:
+            apply_world_noise(world, world_noise)
         world.set_compact_state(plan.initial_state)
         dt = settings.control_dt
         if frame_every:
@@ -223,7 +248,8 @@ def replay(
         noise_seed=noise_seed,
         friction_scale=scenario.friction_scale,
         mass_scale=scenario.mass_scale,
-        servo_noise_std=scenario.servo_noise_std,
+        servo_noise_std=world_noise.level.servo_noise_rad if world_noise is not None else scenario.servo_noise_std,
+        noise_level=world_noise.level.name if world_noise is not None else None,
         frames=frames,
         frame_rows=frame_rows,
     )

@@ -1,0 +1,23 @@
+# Climbs under noise (issue 12): one obstacle of every family of the paper suite, its nominal plan
+# (beam 10, the shipped artifacts) replayed open-loop and climbed closed-loop (`quadclimb execute`)
+# in the noisy worlds of `mild` and `hard`, seeds 1-10; both modes of one seed meet one world.
+# `make robustness` runs it: quadclimb bench-suite --suite configs/suites/robustness.yaml
+# Finished runs are kept (resumable across sittings); results in results/robustness/.
+schema_version: 1
+kind: bench_suite
+name: robustness
+description: steps of 2, 4, 6 cm, 4 cm steps at -20 and +20 deg, irregular 6/3 and 2/4, four heights; open vs closed loop at mild and hard
+obstacles:
+  - {family: step, height_cm: [2, 4, 6]}
+  - {family: angled_step, height_cm: 4, angle_deg: [-20, 20]}
+  - {family: irregular_step, split_cm: [[6, 3], [2, 4]]}
+  - {family: four_heights, heights_cm: [[1.5, 3, 4.5]]}   # the shipped four_heights layout
+methods:
+  - {name: beam10, planner: beam, width: 10}
+replay_noise_seeds: 0   # the noisy open-loop replays are the robustness runs' open_loop mode
+gifs: false
+robustness:
+  method: beam10
+  noise: [mild, hard]
+  seeds: 10
+  modes: [open_loop, closed_loop]
