@@ -23,11 +23,12 @@ from quadclimb.config import dump_terrain, load_terrain
 from quadclimb.highlevel import execute as ex
 from quadclimb.highlevel.commands import planner_settings
 from quadclimb.highlevel.features import FEATURE_NAMES
-from quadclimb.highlevel.plan_io import load_plan, write_plan
+from quadclimb.highlevel.mdp import PlannerSettings
+from quadclimb.highlevel.plan_io import check_terrain, load_plan, write_plan
 from quadclimb.highlevel.planner import plan_footsteps
 from quadclimb.highlevel.value import load_value
 from quadclimb.lowlevel.move import move_foot
-from quadclimb.lowlevel.params import load_params
+from quadclimb.lowlevel.params import ControllerParams, load_params
 from quadclimb.parallel import SerialExecutor, make_executor
 from quadclimb.resources import configs_dir
 from quadclimb.scenarios import draw_world_noise, load_noise_level
@@ -103,6 +104,26 @@ def test_noise_none_follows_the_plans_footsteps(course, tmp_path: Path):
     assert final["reason"] == "final" and stop == n and final["duration_s"] == pytest.approx(SMALL.rest_s, abs=0.02)
     assert (arrays["footstep_index"][start:stop] == -1).all()
     assert document["trajectory_sha256"] == sha256_file(tmp_path / "run" / "trajectory.npz")
+
+
+def test_at_none_with_the_planners_contact_restarts_the_4cm_plan_is_made_move_for_move(tmp_path: Path):
+    """Why `none` need not repeat a plan (issue 12): the planner restarts every footstep from a
+    saved state, which drops PyBullet's contact manifolds; the robot's world keeps them. Dropping
+    them before each move as the planner does (`restart_contacts`), the shipped 4 cm plan is made
+    with its own footsteps and control rows, move for move, without a replan (without it the run
+    drifts from the first move on: README, "Closed loop under noise")."""
+    plan = load_plan(Path(__file__).resolve().parents[1] / "results" / "plans" / "step4cm" / "plan.json")
+    params = ControllerParams.from_record(plan.document["params"], plan.plan_json)
+    fit = load_value(VALUE, FEATURE_NAMES)
+    settings = PlannerSettings.from_dict(plan.document["settings"])
+    result = ex.execute(check_terrain(plan), params, fit.value, load_noise_level("none"), 0, tmp_path / "run",
+                        provenance(command="test"), settings, replace(ex.ExecuteSettings(), restart_contacts=True),
+                        None, plan)
+    assert result.success and result.record["totals"]["replans"] == 0
+    planned = [(f["foot"], f["action_index"], f["control_rows"][1] - f["control_rows"][0]) for f in plan.document["footsteps"]]
+    done = [(f["foot"], f["action_index"], f["control_rows"][1] - f["control_rows"][0]) for f in result.record["footsteps"]]
+    rest = round(settings.rest_s / SimSettings().control_dt)  # the plan's last move includes its rest
+    assert done[:-1] == planned[:-1] and done[-1][:2] == planned[-1][:2] and done[-1][2] + rest == planned[-1][2]
 
 
 def test_the_robots_world_is_the_drawn_one_and_the_trajectory_says_so(course, tmp_path: Path):

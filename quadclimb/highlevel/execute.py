@@ -116,7 +116,10 @@ class ExecuteSettings:
         drift_tolerance_m: replan when an estimated foot is farther than this from where the
             plan predicted it after the footstep. Lower replans on estimate noise alone (the
             estimate of a foot is a few mm off at `mild`); higher lets the robot walk a plan
-            whose footholds no longer fit where it stands.
+            whose footholds no longer fit where it stands. Measured on step4cm at `mild`
+            (seeds 1-10, the shipped plan): 1 cm climbed 3 of 10, 2 cm, 3 cm and never (1 m)
+            6 of 10 each: a replan from a placed copy of the estimate often finds every placement
+            failing in the planner's world, where the plan's next footholds would still do.
         rest_s: s the robot rests on its last servo targets before success is judged (item 3).
         recovery_rest_s: s it rests after a failed move before its state is estimated, so the
             replan starts from a robot at rest as a placed state is.
@@ -143,12 +146,19 @@ class ExecuteSettings:
             (`MoveLimits.slip_tolerance`; the planner's is 1 cm).
         max_moves: moves attempted (reached or failed) before the run gives up.
         frame_every: control steps between GIF frames (with a GIF).
+        restart_contacts: drop the robot world's contact manifolds before every move, as the
+            planner does when it restarts a footstep from a saved state (a simulator check, not
+            a robot's behaviour). At `none` a run then makes the plan's footsteps with the plan's
+            control rows, move for move; without it, contacts that persist from one footstep
+            to the next (PyBullet's warm-started impulses and friction anchors) make the first
+            move of step4cm 2 rows shorter than planned and the run drifts from there
+            (tests/test_execute.py).
     """
 
     plan_width: int = 10
     replan_width: int = 3
     replan_horizon: int = 4
-    drift_tolerance_m: float = 0.010
+    drift_tolerance_m: float = 0.020
     rest_s: float = 0.5
     recovery_rest_s: float = 0.25
     touchdown_depth_m: float | None = None
@@ -158,6 +168,7 @@ class ExecuteSettings:
     slip_tolerance_m: float = 0.015
     max_moves: int = 40
     frame_every: int = 8
+    restart_contacts: bool = False
 
     def __post_init__(self) -> None:
         for name in ("plan_width", "replan_width", "replan_horizon", "max_moves", "frame_every", "settle_control_steps"):
@@ -191,6 +202,12 @@ class LegOdometry:
     the robot rests (at the start, after a failed move, before the verdict) `replant` puts the
     estimate and the anchors where the mean of the rest's readings says. With perfect sensors
     (every sigma 0, as at `none`) the estimate is the reading itself.
+
+    Measured (issue 12, step4cm, the shipped plan, drift replans off, seeds 1-10): at `mild`
+    without its state-estimate noise the raw readings (the true state) climbed 0 of 10; the
+    odometry run on them anyway climbed 3 of 10, and at `none` it climbed where the readings do
+    not. On the flat course of tests/test_execute.py at `none` the odometry made a support foot
+    slip 8 times where the readings climb, so perfect sensors keep the readings.
     """
 
     def __init__(self, level: NoiseLevel, rng: np.random.Generator, kin: Kinematics, absolute_weight: float,
@@ -521,6 +538,8 @@ class ClosedLoopRun:
         """One footstep in the noisy world: the controller on the estimate, the servo noise on
         every target; its rows join the trajectory."""
         world = self.world
+        if self.settings.restart_contacts:
+            world.set_compact_state(world.compact_state())
         # The next move builds on the targets the robot meant to hold, not on the last noisy
         # command, so servo noise never accumulates across moves.
         world.set_targets(self.intended)
