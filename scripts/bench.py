@@ -171,6 +171,58 @@ def bench_plan() -> dict[str, float]:
     return out
 
 
+EXECUTE_SEEDS = (1, 2, 3)
+
+
+def bench_execute() -> dict[str, float]:
+    """Closed loop against planning on the 4 cm step, side by side in one run on 2 workers
+    (issue 12: `quadclimb execute --noise mild` at most 3x the wall time of `quadclimb plan`):
+    one plan, then `execute` at `mild` for each of EXECUTE_SEEDS making its own nominal plan as
+    the command does without --plan; each run's wall over the plan's, and their median."""
+    import statistics
+    import tempfile
+    from dataclasses import replace
+    from pathlib import Path
+
+    from quadclimb.artifacts import provenance
+    from quadclimb.config import load_terrain, resolve_obstacle
+    from quadclimb.highlevel.commands import planner_settings
+    from quadclimb.highlevel.execute import execute
+    from quadclimb.highlevel.features import FEATURE_NAMES
+    from quadclimb.highlevel.planner import plan_footsteps
+    from quadclimb.highlevel.value import load_value
+    from quadclimb.lowlevel.params import load_params
+    from quadclimb.parallel import make_executor
+    from quadclimb.robot import PACKAGE_ROOT
+    from quadclimb.scenarios import load_noise_level
+
+    params_path = PACKAGE_ROOT / "configs" / "params" / "lowlevel.yaml"
+    value_path = PACKAGE_ROOT / "configs" / "params" / "value.yaml"
+    terrain = load_terrain(resolve_obstacle("step4cm"))
+    params, fit = load_params(params_path), load_value(value_path, FEATURE_NAMES)
+    settings = planner_settings(gamma=fit.gamma)
+    out: dict[str, float] = {}
+    with make_executor(2) as executor:
+        # Warm the pool first (worker start-up, imports, each worker's simulator of the terrain),
+        # which the plan timed next would pay alone and the runs after it not at all.
+        plan_footsteps(terrain, params, fit.value, executor, width=10, settings=replace(settings, max_steps=1))
+        start = time.perf_counter()
+        plan_footsteps(terrain, params, fit.value, executor, width=10, settings=settings)
+        plan_s = time.perf_counter() - start
+        out["execute_step4cm_plan_2_workers_s"] = plan_s
+        ratios = []
+        with tempfile.TemporaryDirectory() as tmp:
+            for seed in EXECUTE_SEEDS:
+                result = execute(terrain, params, fit.value, load_noise_level("mild"), seed, Path(tmp) / str(seed),
+                                 provenance(command="bench execute", seed=seed), settings, executor=executor)
+                out[f"execute_step4cm_mild_seed{seed}_s"] = result.wall_s
+                out[f"execute_step4cm_mild_seed{seed}_success"] = float(result.success)
+                out[f"execute_step4cm_mild_seed{seed}_replans"] = float(result.record["totals"]["replans"])
+                ratios.append(result.wall_s / plan_s)
+    out["execute_over_plan_wall_ratio"] = statistics.median(ratios)
+    return out
+
+
 def bench_suite_moves() -> dict[str, float]:
     """Moves simulated over the whole paper suite, from committed results, for each planner:
     a results folder of the paper suite counts for the planner its cells say they were made with
@@ -209,6 +261,7 @@ BENCHES: dict[str, Bench] = {
     "suite": bench_suite_record,
     "plan": bench_plan,
     "suite_moves": bench_suite_moves,
+    "execute": bench_execute,
 }
 
 # metric -> (comparison, goal). Foundation issue: FK + all four foot Jacobians under 40 us per
@@ -226,6 +279,8 @@ TARGETS: dict[str, tuple[str, float]] = {
     # half its moves over the paper suite, side by side in one run.
     "plan_step4cm_screened_wall_fraction": ("<", 0.5),
     "paper_suite_screened_moves_fraction": ("<", 0.5),
+    # Issue 12: a closed-loop climb at `mild` within 3x the wall time of planning it.
+    "execute_over_plan_wall_ratio": ("<", 3.0),
     # Experiments issue: at least 90% of the paper suite's cells climb.
     "paper_suite_success_fraction": (">", 0.899),
 }

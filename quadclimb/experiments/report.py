@@ -177,14 +177,17 @@ def write_report(out: Path) -> list[Path]:
         fig, ax = plt.subplots(figsize=(5, 3.2))
         levels = ["none"] + list(section["noise"])  # the noise-free climbs: the nominal plans
         nominal = {c["obstacle"]: c["success"] for c in cells if c["method"] == section["method"]}
+        # At `none` only the plans themselves (the planner's world): a closed-loop run at `none`
+        # is not the plan (README, "Closed loop under noise"), so neither line starts there.
+        ax.plot([0], [100 * sum(nominal.values()) / max(1, len(nominal))], "D", color="grey", label="noise-free plans")
         for mode, style in (("open_loop", "s--"), ("closed_loop", "o-")):
-            rates = [100 * sum(nominal.values()) / max(1, len(nominal))]
+            rates = []
             for level in section["noise"]:
                 outcomes = [r["success"] for r in section["runs"] if r["mode"] == mode and r["noise"] == level]
                 rates.append(100 * sum(outcomes) / len(outcomes) if outcomes else float("nan"))
-            ax.plot(range(len(levels)), rates, style, label=mode.replace("_", "-"))
+            ax.plot(range(1, len(levels)), rates, style, label=mode.replace("_", "-"))
         ax.set_xticks(range(len(levels)), levels)
-        ax.set_xlabel("noise level (none: the planner's own world)")
+        ax.set_xlabel("noise level")
         ax.set_ylabel("runs that climb (%)")
         ax.set_ylim(-5, 105)
         ax.legend(fontsize=8)
