@@ -136,7 +136,7 @@ def test_a_killed_run_keeps_its_finished_cells(tmp_path: Path):
         (("replay_noise_seeds: 2", "robustness: {method: beam2, noise: [nosuch]}"), "robustness.noise[0]"),
         (("replay_noise_seeds: 2", "robustness: {method: beam2, noise: [mild], seeds: 0}"), "robustness.seeds"),
         (("replay_noise_seeds: 2", "robustness: {method: beam2, noise: [mild], modes: [sideways]}"), "robustness.modes"),
-        (("replay_noise_seeds: 2", "robustness: {method: beam2, noise: [mild], budget: 3}"), "robustness"),
+        (("replay_noise_seeds: 2", "robustness: {method: beam2, noise: [mild], budget: 3}"), "robustness.budget"),
     ],
 )
 def test_bad_suite_files_exit_2_with_one_line(tmp_path: Path, change, key):
