@@ -37,6 +37,7 @@ does not depend on the number of workers (`execute`'s determinism).
 from __future__ import annotations
 
 import json
+import statistics
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -197,11 +198,7 @@ def rates(runs: list[dict[str, Any]]) -> list[dict[str, Any]]:
 
 
 def _median(values: list[float]) -> float | None:
-    if not values:
-        return None
-    ordered = sorted(values)
-    mid = len(ordered) // 2
-    return float(ordered[mid]) if len(ordered) % 2 else 0.5 * (ordered[mid - 1] + ordered[mid])
+    return float(statistics.median(values)) if values else None
 
 
 __all__ = ["MODES", "RunJob", "load_run", "open_loop_failure_kind", "rates", "run_file", "run_inputs", "run_one"]
