@@ -101,11 +101,11 @@ plans: $(STAMP)  ## plan and replay the README's obstacles with the shipped arti
 		$(QC) plan --obstacle $$o --workers 2 --out results/plans/$$o $(NO_CLIMB_OK); \
 		$(QC) replay results/plans/$$o/plan.json > results/plans/$$o/replay.txt $(NO_CLIMB_OK); \
 	done
-	$(QC) plan --obstacle four_heights --beam-width 2 --workers 2 --out results/plans/four_heights_w2 $(NO_CLIMB_OK)
+	$(QC) plan --obstacle four_heights --beam-width 2 --fallback-width 0 --workers 2 --out results/plans/four_heights_w2 $(NO_CLIMB_OK)
 	$(QC) replay results/plans/four_heights_w2/plan.json > results/plans/four_heights_w2/replay.txt $(NO_CLIMB_OK)
 	$(QC) fit-value --labels configs/labels/step2_6cm.yaml --method qp --alpha 0.001 --beta 0 --gamma 0.9 \
 		--out results/plans/value_beta0.yaml
-	$(QC) plan --obstacle four_heights --beam-width 2 --workers 2 --value results/plans/value_beta0.yaml \
+	$(QC) plan --obstacle four_heights --beam-width 2 --fallback-width 0 --workers 2 --value results/plans/value_beta0.yaml \
 		--out results/plans/four_heights_w2_beta0 $(NO_CLIMB_OK)
 	$(QC) replay results/plans/four_heights_w2_beta0/plan.json > results/plans/four_heights_w2_beta0/replay.txt $(NO_CLIMB_OK)
 	$(PY) scripts/plan_table.py $(addprefix results/plans/,$(PLANNED) four_heights_w2 four_heights_w2_beta0) > results/plans/table.md

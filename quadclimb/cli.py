@@ -48,6 +48,7 @@ from quadclimb.experiments.runner import SuiteRun
 from quadclimb.experiments.suites import load_suite
 from quadclimb.highlevel.commands import planner_settings, run_fit_value, run_label_footsteps, run_plan
 from quadclimb.highlevel.execute import ExecuteSettings, run_execute
+from quadclimb.highlevel.planner import DEFAULT_FALLBACK_WIDTH
 from quadclimb.highlevel.replay import format_report, replay_plan_file
 from quadclimb.highlevel.value import ValueFitError
 from quadclimb.lowlevel.inspect import describe_outcome, run_single_move
@@ -417,6 +418,11 @@ def plan(
     params: ParamsOption = None,
     value: Annotated[Path, typer.Option(help="Value weights from fit-value.", show_default=_shipped(DEFAULT_VALUE))] = DEFAULT_VALUE,
     beam_width: BeamWidthOption = 10,
+    fallback_width: Annotated[
+        int,
+        typer.Option(help="If the beam search dead-ends (its beam empties without a plan to the goal), search again with this wider beam, reusing every "
+                     "move simulated (0: never; the paper's planner).", min=0),
+    ] = DEFAULT_FALLBACK_WIDTH,
     actions: Annotated[int, typer.Option(help="Placements per footstep (paper: 15).")] = 15,
     workers: WorkersOption = DEFAULT_WORKERS,
     backend: BackendOption = Backend.local,
@@ -466,9 +472,12 @@ def plan(
                 executor=executor,
                 exhaustive=no_screen,
                 gamma=gamma,
+                fallback_width=fallback_width or None,
             )
     best = result.best
     verdict = "reached the goal" if result.success else f"did not reach the goal ({result.search.stop_reason})"
+    if len(result.widths_searched) > 1:
+        verdict += f" at beam width {result.width} (width {result.widths_searched[0]} dead-ended)"
     typer.echo(
         f"{verdict}: {len(best.path)} footsteps, {best.state.sim_time:.1f} s simulated, return {best.g:.2f}, "
         f"{result.moves_simulated} moves simulated in {result.wall_s:.1f} s"

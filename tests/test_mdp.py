@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -12,7 +13,7 @@ from quadclimb.highlevel.commands import ACTION_GRIDS, planner_settings
 from quadclimb.highlevel.features import FEATURE_NAMES
 from quadclimb.highlevel.labels import load_hand_labels, progress_heuristic, suboptimal_actions
 from quadclimb.highlevel.mdp import FootAction, FootstepMDP, PlannerSettings
-from quadclimb.highlevel.planner import plan_footsteps
+from quadclimb.highlevel.planner import BeamExpander, plan_footsteps
 from quadclimb.lowlevel.params import DEFAULT_INITIAL
 from quadclimb.parallel import ProcessExecutor, SerialExecutor
 from quadclimb.robot import CRAWL_ORDER
@@ -76,6 +77,46 @@ def test_parallel_expansion_finds_the_same_plan_as_serial():
     assert [a.index for a in serial.best.path] == [a.index for a in parallel.best.path]
     assert serial.best.g == parallel.best.g
     assert serial.moves_simulated == parallel.moves_simulated == 9 + 2 * 9
+
+
+def test_the_expander_simulates_a_placement_once_however_often_it_is_asked():
+    # A fallback search meets the first search's nodes again: their moves come from the record.
+    cfg = load_terrain(resolve_obstacle("step2_6cm"))
+    mdp = FootstepMDP(cfg, PARAMS, planner_settings(5))
+    try:
+        expander = BeamExpander(mdp, SerialExecutor())
+        root = mdp.root()
+        first = expander([root])[0]
+        moves, screened = expander.moves, dict(expander.screened)
+        again = expander([root])[0]
+        assert expander.moves == moves > 0 and dict(expander.screened) == screened
+        assert all(a is b for a, b in zip(first, again))
+        child = next(t.state for t in first if not t.terminal)
+        expander([child, root])
+        assert expander.moves > moves  # a new state is simulated, the root is not
+    finally:
+        mdp.close()
+
+
+@pytest.mark.parametrize(
+    "stop_reason, success, widths",
+    [("exhausted", False, (1, 3)), ("max_depth", False, (1,)), ("dominated", True, (1,))],
+)
+def test_a_fallback_width_searches_again_only_after_a_dead_end(monkeypatch: pytest.MonkeyPatch, stop_reason, success, widths):
+    import quadclimb.highlevel.planner as planner_module
+
+    searched = []
+    real = planner_module.beam_search
+
+    def first_one_ends(root, expand, value, width, **kwargs):
+        searched.append(width)
+        result = real(root, lambda states: [[] for _ in states], value, width, **kwargs)  # no move simulated
+        return dataclasses.replace(result, stop_reason=stop_reason, success=success) if len(searched) == 1 else result
+
+    monkeypatch.setattr(planner_module, "beam_search", first_one_ends)
+    cfg = load_terrain(resolve_obstacle("flat"))
+    result = plan_footsteps(cfg, PARAMS, progress_heuristic, SerialExecutor(), width=1, settings=planner_settings(5), fallback_width=3)
+    assert tuple(searched) == widths and result.widths_searched == widths and result.width == widths[-1]
 
 
 def test_suboptimal_rules_cover_the_paper_kinds(step_mdp):

@@ -137,6 +137,8 @@ def test_a_killed_run_keeps_its_finished_cells(tmp_path: Path):
         (("replay_noise_seeds: 2", "robustness: {method: beam2, noise: [mild], seeds: 0}"), "robustness.seeds"),
         (("replay_noise_seeds: 2", "robustness: {method: beam2, noise: [mild], modes: [sideways]}"), "robustness.modes"),
         (("replay_noise_seeds: 2", "robustness: {method: beam2, noise: [mild], budget: 3}"), "robustness.budget"),
+        (("width: 2}", "width: 2, fallback_width: 2}"), "methods[1].fallback_width"),
+        (("planner: greedy}", "planner: greedy, fallback_width: 30}"), "methods[0].fallback_width"),
     ],
 )
 def test_bad_suite_files_exit_2_with_one_line(tmp_path: Path, change, key):
@@ -242,6 +244,25 @@ def test_planner_settings_version_and_value_key_a_cell(tmp_path: Path, monkeypat
     monkeypatch.setattr(runner_module, "SHIPPED_VALUE", other_value)
     refit = SuiteRun(run.suite, run.out, SerialExecutor())
     assert refit.load_cell("step4cm", "beam2") is None and refit.stale[("step4cm", "beam2")] == "value_sha256 changed"
+
+
+def test_a_fallback_width_makes_only_the_cells_without_a_first_search_plan_stale(tmp_path: Path):
+    # The fallback search runs only after a first search found no plan: a cell that climbed at
+    # its width is the same cell with a fallback, one that did not must be searched again.
+    run = finished_tiny(tmp_path)
+    failed = cell_dir(run.out, "step0cm", "beam2") / "cell.json"
+    failed.write_text(json.dumps({**json.loads(failed.read_text()), "success": False}))
+    suite = tmp_path / "widened.yaml"
+    suite.write_text(TINY.replace("width: 2}", "width: 2, fallback_width: 6}"))
+    widened = SuiteRun(load_suite(suite), run.out, SerialExecutor())
+    assert widened.load_cell("step4cm", "beam2") is not None
+    assert widened.load_cell("step0cm", "beam2") is None and widened.stale[("step0cm", "beam2")] == "method changed"
+    assert widened.load_cell("step0cm", "greedy") is not None
+    once_widened = cell_dir(run.out, "step4cm", "beam2") / "cell.json"  # climbed in its second search
+    record = {**json.loads(once_widened.read_text()), "widths_searched": [2, 6], "inputs": widened.inputs("step4cm", "beam2")}
+    once_widened.write_text(json.dumps(record))
+    assert SuiteRun(load_suite(suite), run.out, SerialExecutor()).load_cell("step4cm", "beam2") is not None
+    assert SuiteRun(run.suite, run.out, SerialExecutor()).load_cell("step4cm", "beam2") is None  # no fallback now
 
 
 def test_fresh_and_cells_from_before_inputs_are_recomputed(tmp_path: Path):

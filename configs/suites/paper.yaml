@@ -10,7 +10,7 @@ obstacles:
   - {family: irregular_step, split_cm: [[6, 3], [3, 6], [4, 2], [2, 4]], methods: [beam10]}
   - {obstacle: four_heights, methods: [beam2]}
 methods:
-  - {name: beam10, planner: beam, width: 10}
+  - {name: beam10, planner: beam, width: 10, fallback_width: 30}   # width 30 only where 10 dead-ends
   - {name: beam2, planner: beam, width: 2}
 replay_noise_seeds: 10
 gifs: true

@@ -13,7 +13,7 @@ obstacles:
   - {family: irregular_step, split_cm: [[6, 3], [2, 4]]}
   - {family: four_heights, heights_cm: [[1.5, 3, 4.5]]}   # the shipped four_heights layout
 methods:
-  - {name: beam10, planner: beam, width: 10}
+  - {name: beam10, planner: beam, width: 10, fallback_width: 30}   # width 30 only where 10 dead-ends
 replay_noise_seeds: 0   # the noisy open-loop replays are the robustness runs' open_loop mode
 gifs: false
 robustness:

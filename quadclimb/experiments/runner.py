@@ -169,6 +169,8 @@ class SuiteRun:
         if self.suite.method(method).value is not None:
             self.value_path(self.suite.method(method))  # refit first if the labels changed
         changed = [key for key, value in self.inputs(obstacle, method).items() if recorded.get(key) != value]
+        if changed == ["method"] and _same_but_fallback(recorded["method"], self.inputs(obstacle, method)["method"], cell):
+            changed = []
         if changed:
             self.stale[(obstacle, method)] = ", ".join(changed) + " changed"
             return None
@@ -198,9 +200,9 @@ class SuiteRun:
             fit = load_value(value_path, FEATURE_NAMES)
             settings = replace(settings, gamma=fit.gamma)  # search with the value's own discount
             result = plan_footsteps(terrain, self.params, fit.value, self.executor, width=method.width, settings=settings,
-                                    greedy=method.planner == "greedy")
+                                    greedy=method.planner == "greedy", fallback_width=method.fallback_width)
             moves = result.moves_simulated
-            extra = {"stop_reason": result.search.stop_reason}
+            extra = {"stop_reason": result.search.stop_reason, "widths_searched": list(result.widths_searched)}
         wall = time.perf_counter() - start
         command = f"quadclimb bench-suite --suite {self.suite.path} (cell {obstacle} x {method_name})"
         prov = provenance(command=command, seed=None, configs={"obstacle": terrain_path, "params": self.params_path, "value": value_path})
@@ -398,7 +400,22 @@ def describe(cell: dict[str, Any]) -> str:
 
 
 def _method_dict(method: MethodSpec) -> dict[str, Any]:
-    return json.loads(json.dumps(asdict(method)))
+    plain = json.loads(json.dumps(asdict(method)))
+    if plain["fallback_width"] is None:
+        del plain["fallback_width"]  # as cells recorded methods before the fallback existed
+    return plain
+
+
+def _same_but_fallback(recorded: dict[str, Any], now: dict[str, Any], cell: dict[str, Any]) -> bool:
+    """A cell that reached the goal in its first search stays valid when only the method's
+    fallback width changed: the fallback search runs only after a first search without a plan."""
+    first_width = cell.get("widths_searched", [cell.get("width")])
+    climbed_first = bool(cell.get("success")) and len(first_width) == 1
+
+    def without_fallback(method: dict[str, Any]) -> dict[str, Any]:
+        return {k: v for k, v in method.items() if k != "fallback_width"}
+
+    return climbed_first and without_fallback(recorded) == without_fallback(now)
 
 
 def _with_obstacle(suite: Suite, spec: ObstacleSpec) -> Suite:

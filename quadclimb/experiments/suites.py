@@ -15,6 +15,7 @@ obstacles:                        # each entry: a family with parameter lists, o
                                                              # limits which methods run on it
 methods:
   - {name: beam10, planner: beam, width: 10}                 # shipped value weights
+  - {name: beam10w30, planner: beam, width: 10, fallback_width: 30}   # width 30 if 10 dead-ends
   - {name: beam2_beta0, planner: beam, width: 2, value: {method: qp, beta: 0}}
   - {name: greedy, planner: greedy}
   - {name: rrt, planner: rrt, budget: {factor: 10, of: beam10}}   # wall budget = 10 x that cell's
@@ -92,6 +93,7 @@ class MethodSpec:
     planner: str  # beam, greedy, rrt
     width: int = 10
     value: ValueSpec | None = None  # None: the shipped value weights
+    fallback_width: int | None = None  # beam: search again this wide when `width` dead-ends
     budget_factor: float = 10.0  # rrt: wall budget = factor x the reference cell's planning time
     budget_of: str | None = None  # rrt: the method whose cell on the same obstacle is the reference
     budget_s: float | None = None  # rrt: or a fixed budget
@@ -276,7 +278,7 @@ def _obstacles(entry: Any, index: int, file: Path) -> list[ObstacleSpec]:
 
 def _method(entry: Any, index: int, file: Path) -> MethodSpec:
     key = f"methods[{index}]"
-    entry = check_mapping(entry, file, key, {"name", "planner", "width", "value", "budget"})
+    entry = check_mapping(entry, file, key, {"name", "planner", "width", "fallback_width", "value", "budget"})
     name = entry.get("name")
     if not isinstance(name, str) or not name or "/" in name:
         raise ConfigError(file, f"{key}.name", f"a method name (no '/'), got {name!r}")
@@ -293,7 +295,10 @@ def _method(entry: Any, index: int, file: Path) -> MethodSpec:
             raise ConfigError(file, f"{key}.value.method", f"one of {list(VALUE_METHODS)}, got {v.get('method')!r}")
         value = ValueSpec(v["method"], check_number(v.get("beta", 1.0), file, f"{key}.value.beta", 0.0, 1e6),
                           check_number(v.get("lr", ValueSpec.lr), file, f"{key}.value.lr", 1e-9, 1.0))
-    spec = MethodSpec(name, planner, width if planner == "beam" else 1, value)
+    fallback = entry.get("fallback_width")
+    if fallback is not None and (planner != "beam" or isinstance(fallback, bool) or not isinstance(fallback, int) or fallback <= width):
+        raise ConfigError(file, f"{key}.fallback_width", f"with planner beam, an integer wider than width {width}, got {fallback!r}")
+    spec = MethodSpec(name, planner, width if planner == "beam" else 1, value, fallback_width=fallback)
     if planner == "rrt":
         budget = check_mapping(entry.get("budget", {}), file, f"{key}.budget", {"factor", "of", "seconds"})
         if "seconds" in budget:

@@ -203,10 +203,12 @@ def run_plan(
     executor: Executor | None = None,
     exhaustive: bool = False,
     gamma: float | None = None,
+    fallback_width: int | None = None,
 ) -> tuple[PlanResult, Path]:
     """Plan, write the plan directory (`out`, default `default_plan_dir`) and, with `gif`, render
     the plan's open-loop replay to that file. `on_depth` and `on_moves` as in `plan_footsteps`;
-    `executor` the caller's (kept open), else `make_executor(workers)` for the search.
+    `executor` the caller's (kept open), else `make_executor(workers)` for the search;
+    `fallback_width` as in `plan_footsteps`.
 
     Interrupted (KeyboardInterrupt, or SIGTERM made one by the CLI) once the search has started,
     it still writes the best plan so far, its `totals.stop_reason` "interrupted", then re-raises
@@ -234,7 +236,8 @@ def run_plan(
     try:
         with _own_or(executor, workers) as running:
             result = plan_footsteps(
-                terrain, params, fit.value, running, width=width, settings=settings, greedy=greedy, on_depth=on_depth, on_moves=on_moves
+                terrain, params, fit.value, running, width=width, settings=settings, greedy=greedy, on_depth=on_depth, on_moves=on_moves,
+                fallback_width=fallback_width,
             )
     except PlanInterrupted as stop:
         partial = stop.result

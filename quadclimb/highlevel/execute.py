@@ -71,7 +71,7 @@ from quadclimb.highlevel.plan_io import (
     world_setting_arrays,
     write_plan,
 )
-from quadclimb.highlevel.planner import BeamExpander, plan_footsteps
+from quadclimb.highlevel.planner import DEFAULT_FALLBACK_WIDTH, BeamExpander, plan_footsteps
 from quadclimb.highlevel.search import SearchInterrupted, beam_search
 from quadclimb.highlevel.value import load_value
 from quadclimb.kinematics import Kinematics, get_kinematics, stance_ik
@@ -109,6 +109,8 @@ class ExecuteSettings:
     Attributes:
         plan_width: beam width of the nominal plan made before the run when none is given
             (`quadclimb plan`'s default, 10).
+        plan_fallback_width: that plan's second, wider beam when the first dead-ends
+            (`plan_footsteps`; `quadclimb plan`'s default; None: none). Replans never widen.
         replan_width: beam width of a replan. 3 keeps a replan at a few seconds on 2 workers.
         replan_horizon: footsteps a replan searches ahead (its `max_depth`); 4 is one crawl
             cycle. A replan that does not reach the goal within it is followed to its end and
@@ -156,6 +158,7 @@ class ExecuteSettings:
     """
 
     plan_width: int = 10
+    plan_fallback_width: int | None = DEFAULT_FALLBACK_WIDTH
     replan_width: int = 3
     replan_horizon: int = 4
     drift_tolerance_m: float = 0.020
@@ -446,7 +449,7 @@ class ClosedLoopRun:
         """The nominal plan from the start, in the planner's world, as `quadclimb plan` makes it;
         written to `nominal_plan/` beside the record, so another run can follow it (`--plan`)."""
         result = plan_footsteps(self.cfg, self.params, self.value, self.executor, width=self.settings.plan_width,
-                                settings=self.planner_settings, on_depth=on_depth)
+                                settings=self.planner_settings, on_depth=on_depth, fallback_width=self.settings.plan_fallback_width)
         plan_json = write_plan(result, self.out_dir / "nominal_plan", self.cfg, self.params, self.prov, SimSettings())
         self.nominal_plan = display_path(plan_json)
         self.nominal_plan_wall_s = result.wall_s

@@ -462,6 +462,8 @@ def write_plan(
             "planning_wall_s": round(result.wall_s, 2),
             "moves_simulated": result.moves_simulated,
             "beam_width": result.width,
+            # (10,) or (10, 30): a second, wider search ran because the first dead-ended
+            "beam_widths_searched": list(result.widths_searched or (result.width,)),
             "stop_reason": result.search.stop_reason,
             # What the planner simulated and what it spared (issue 10): seconds of simulated
             # motion over all moves, their statuses (early ends among the failures), placements
@@ -495,6 +497,13 @@ def _spared(totals: dict[str, Any]) -> str:
     return f" ({screened} placements screened out, {totals['placements_skipped']} left unsimulated)"
 
 
+def _widened(totals: dict[str, Any]) -> str:
+    widths = totals.get("beam_widths_searched", [totals["beam_width"]])
+    if len(widths) < 2:
+        return ""
+    return " (" + ", then ".join(f"width {w}" for w in widths[:-1]) + " dead-ended: its beam emptied)"
+
+
 def summary_markdown(payload: dict[str, Any]) -> str:
     t = payload["totals"]
     lines = [
@@ -502,7 +511,7 @@ def summary_markdown(payload: dict[str, Any]) -> str:
         "",
         f"- goal reached: **{'yes' if payload['success'] else 'no'}** ({t['stop_reason']})",
         f"- footsteps: {t['footsteps']}, simulated climb time {t['sim_time_s']:.1f} s",
-        f"- discounted return {t['discounted_return']:.2f}; beam width {t['beam_width']}; "
+        f"- discounted return {t['discounted_return']:.2f}; beam width {t['beam_width']}{_widened(t)}; "
         f"{t['moves_simulated']} moves simulated in {t['planning_wall_s']:.1f} s of planning"
         + _spared(t),
         "",

@@ -42,6 +42,11 @@ from quadclimb.parallel import Executor, SerialExecutor
 from quadclimb.robot import CRAWL_ORDER
 from quadclimb.success import climbed
 
+# `plan`'s second beam when the paper's width 10 dead-ends (`plan_footsteps`): on the paper
+# suite's 6 cm step and 4 cm steps at +10, +20, +30 deg width 30 climbs where 10 dead-ends
+# (measured; 20 not tried).
+DEFAULT_FALLBACK_WIDTH = 30
+
 
 @dataclass(frozen=True)
 class ExpandJob:
@@ -108,6 +113,14 @@ def run_expand_jobs(
     return [t for transitions in per_job for t in transitions]
 
 
+def state_key(state: PlanState) -> bytes:
+    """The bytes that identify a search state: its whole simulator state and footstep count (the
+    next foot). Equal keys give equal moves, the simulation being deterministic."""
+    c = state.compact
+    arrays = (c.base_pos, c.base_quat, c.base_lin_vel, c.base_ang_vel, c.q, c.qdot, c.targets)
+    return b"".join(a.tobytes() for a in arrays) + np.array([c.time, state.sim_time, state.steps], dtype=float).tobytes()
+
+
 class BeamExpander:
     """`expand` for `beam_search`: all children of a beam in one parallel batch; with the MDP's
     lookahead, `lazy(value)` is the `LazyExpansion` that simulates only what can matter. Counts
@@ -121,6 +134,10 @@ class BeamExpander:
         self.outcomes: Counter[str] = Counter()  # status of every simulated move
         self.screened: Counter[str] = Counter()  # screen kind of every placement never simulated
         self.on_moves = on_moves  # called with the moves simulated so far, as they finish
+        # Every transition made, by (state, placement): a second search (the fallback width of
+        # `plan_footsteps`) meets the first one's nodes again and must not simulate them twice.
+        self._made: dict[tuple[bytes, FootAction], Transition] = {}
+        self._screened_seen: set[tuple[bytes, FootAction]] = set()
 
     def __call__(self, states: list[PlanState]) -> list[list[Transition]]:
         """Every placement of every state: screened ones (with the MDP's lookahead) as failed
@@ -137,8 +154,10 @@ class BeamExpander:
             return [(a, None) for a in actions]
         kinds = look.screen(state.omega, state.feet, state.next_foot, np.array([a.target for a in actions]))
         out = []
+        key = state_key(state)
         for a, kind in zip(actions, kinds):
-            if kind is not None:
+            if kind is not None and (key, a) not in self._screened_seen:
+                self._screened_seen.add((key, a))
                 self.screened[kind] += 1
             out.append((a, None if kind is None else self.mdp.screened(state, a, kind)))
         return out
@@ -146,7 +165,16 @@ class BeamExpander:
     def simulate(self, pairs: list[tuple[PlanState, FootAction]]) -> list[Transition]:
         """The transition of each (state, placement), simulated by the executor's workers: the
         placements of one state in jobs of up to `siblings_per_job`, which share their centering
-        phase (`FootstepMDP.step_many`); results in the order of `pairs`."""
+        phase (`FootstepMDP.step_many`); results in the order of `pairs`. A pair simulated
+        before is not simulated again: its transition is the one made then (the same object)."""
+        keys = [(state_key(state), action) for state, action in pairs]
+        todo = [i for i, key in enumerate(keys) if key not in self._made]
+        if todo:
+            for i, t in zip(todo, self._simulate([pairs[i] for i in todo])):
+                self._made[keys[i]] = t
+        return [self._made[key] for key in keys]
+
+    def _simulate(self, pairs: list[tuple[PlanState, FootAction]]) -> list[Transition]:
         per_state: dict[int, list[int]] = {}
         for i, (state, _) in enumerate(pairs):
             per_state.setdefault(id(state), []).append(i)
@@ -211,6 +239,9 @@ class PlanResult:
     simulated_s: float = 0.0  # s the simulator ran over every move (a shared centering once)
     move_outcomes: dict[str, int] = field(default_factory=dict)  # simulated moves by status
     screened: dict[str, int] = field(default_factory=dict)  # placements screened out, by kind
+    # The beam widths searched, in order: (width,), or (width, fallback_width) when the first
+    # search dead-ended without a plan to the goal; `width` is the last of them, `search`'s.
+    widths_searched: tuple[int, ...] = ()
 
     @property
     def skipped(self) -> int:
@@ -245,9 +276,17 @@ def plan_footsteps(
     greedy: bool = False,
     on_depth: Callable[[int, Sequence[Node], Node], None] | None = None,
     on_moves: Callable[[int], None] | None = None,
+    fallback_width: int | None = None,
 ) -> PlanResult:
     """Beam search (or the one-step greedy policy of eq. 7) from the terrain's start pose.
 
+    `fallback_width`: when the search of `width` dead-ends (its beam empties, every move of its
+    deepest depth failed, with no plan to the goal), search again from the root with this wider
+    beam. The wider search meets the narrow one's nodes again and reuses
+    their moves (none is simulated twice), so it costs only the nodes the narrow beam dropped;
+    a plan found at `width` is the same plan with or without a fallback. Why: a beam of 10 whose
+    nodes all descend from one early placement can dead-end together (on the +20 deg step all ten
+    had left the right rear foot 19 cm behind the face), where a wider beam keeps other ones.
     `value(phi (n, F)) -> (n,)` is V̂ on a batch of feature rows. `on_depth(depth, beam, best)`
     after each depth and `on_moves(moves simulated so far)` as moves finish (progress bars).
     Interrupted (KeyboardInterrupt) after the root, it raises `PlanInterrupted` with the plan so far."""
@@ -268,16 +307,23 @@ def plan_footsteps(
         expand = expander.lazy(value) if lazy else expander
         beam = 1 if greedy else width
 
+        widths = [beam] if greedy or fallback_width is None or fallback_width <= width else [width, fallback_width]
+        searched: list[int] = []
+
         def plan_result(search: SearchResult, wall: float) -> PlanResult:
-            return PlanResult(search, root, wall, expander.moves, settings, beam, expander.simulated_s,
-                              dict(expander.outcomes), dict(expander.screened))
+            return PlanResult(search, root, wall, expander.moves, settings, searched[-1], expander.simulated_s,
+                              dict(expander.outcomes), dict(expander.screened), tuple(searched))
 
         start = time.perf_counter()
         try:
-            if greedy:
-                result = greedy_search(root, expand, score, max_depth=settings.max_steps, gamma=settings.gamma, on_depth=on_depth)
-            else:
-                result = beam_search(root, expand, score, width, max_depth=settings.max_steps, gamma=settings.gamma, on_depth=on_depth)
+            for beam in widths:
+                searched.append(beam)
+                if greedy:
+                    result = greedy_search(root, expand, score, max_depth=settings.max_steps, gamma=settings.gamma, on_depth=on_depth)
+                else:
+                    result = beam_search(root, expand, score, beam, max_depth=settings.max_steps, gamma=settings.gamma, on_depth=on_depth)
+                if result.success or result.stop_reason != "exhausted":
+                    break  # a plan, or one cut short by max_steps: not a dead end a wider beam avoids
         except SearchInterrupted as stop:
             raise PlanInterrupted(plan_result(stop.result, time.perf_counter() - start)) from None
         wall = time.perf_counter() - start
