@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: help setup demo lint test test-all bench clean lock check-install artifacts train-lowlevel labels value value-sweep eval-lowlevel plans reproduce robustness reproduce-screened reproduce-exhaustive
+.PHONY: help setup demo lint test test-all bench clean lock check-install artifacts train-lowlevel labels value value-sweep eval-lowlevel plans reproduce robustness reproduce-exhaustive
 
 help:  ## list the targets
 	@grep -E '^[a-zA-Z_-]+:.*## ' $(MAKEFILE_LIST) | sed -E 's/:.*## /\t/' | expand -t 22
@@ -121,10 +121,7 @@ reproduce: $(STAMP)  ## the paper's experiments: suites paper, ablations, baseli
 robustness: $(STAMP)  ## climbs under noise, open vs closed loop -> results/robustness/ (~30 min on 2 cores)
 	$(QC) bench-suite --suite configs/suites/robustness.yaml --workers 2
 
-reproduce-screened: $(STAMP)  ## the paper suite with the default (screened) planner -> results/paper_screened/ (make bench compares moves)
-	$(QC) bench-suite --suite configs/suites/paper.yaml --workers 2 --out results/paper_screened
-
-reproduce-exhaustive: $(STAMP)  ## the paper suite with the exhaustive planner (--no-screen) -> results/paper_exhaustive/
+reproduce-exhaustive: $(STAMP)  ## the paper suite with the exhaustive planner (--no-screen) -> results/paper_exhaustive/ (make bench compares moves with results/paper)
 	$(QC) bench-suite --suite configs/suites/paper.yaml --workers 2 --no-screen --out results/paper_exhaustive
 
 artifacts: train-lowlevel labels value  ## regenerate every learned artifact, in order

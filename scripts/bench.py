@@ -227,8 +227,8 @@ def bench_suite_moves() -> dict[str, float]:
     """Moves simulated over the whole paper suite, from committed results, for each planner:
     a results folder of the paper suite counts for the planner its cells say they were made with
     (`screening`; cells from before the screened planner say nothing and were made by the
-    exhaustive one). Looks in results/paper, results/paper_screened (`make
-    reproduce-screened`) and results/paper_exhaustive (`make reproduce-exhaustive`). Also the
+    exhaustive one). Looks in results/paper (`make reproduce`, the default screened planner) and
+    results/paper_exhaustive (`make reproduce-exhaustive`). Also the
     cells that climb, and the screened planner's moves as a fraction of the exhaustive one's
     (issue 10: at most 0.5)."""
     import json
@@ -236,7 +236,7 @@ def bench_suite_moves() -> dict[str, float]:
     from quadclimb.robot import PACKAGE_ROOT
 
     out: dict[str, float] = {}
-    for folder in ("paper", "paper_screened", "paper_exhaustive"):
+    for folder in ("paper", "paper_exhaustive"):
         results = PACKAGE_ROOT / "results" / folder / "results.json"
         if not results.exists():
             continue
