@@ -30,7 +30,11 @@ def row(plan_dir: Path) -> str:
     totals = plan["totals"]
     name = plan["obstacle"]["name"]
     width = totals["beam_width"]
-    notes = [f"width {width}"] if width != 10 else []
+    widths = totals.get("beam_widths_searched", [width])
+    if len(widths) > 1:
+        notes = [f"width {width}, after {', '.join(map(str, widths[:-1]))} dead-ended"]
+    else:
+        notes = [f"width {width}"] if width != 10 else []
     value = Path(plan["provenance"]["configs"]["value"]["path"])
     if value.name != "value.yaml":  # not the shipped value weights
         notes.append(f"value `{value.name}`")
