@@ -563,6 +563,12 @@ def execute_command(
     beam_width: BeamWidthOption = ExecuteSettings.plan_width,
     replan_width: Annotated[int, typer.Option(help="Beam width of a replan.", min=1)] = ExecuteSettings.replan_width,
     replan_horizon: Annotated[int, typer.Option(help="Footsteps a replan searches ahead.", min=1)] = ExecuteSettings.replan_horizon,
+    replay_targets: Annotated[
+        bool,
+        typer.Option("--replay-targets/--controller-moves",
+                     help="Make a planned footstep by sending the planner's servo targets (checked by the safety monitor and "
+                     "the drift check after it), or by running the controller on the state estimate."),
+    ] = ExecuteSettings.replay_targets,
     workers: WorkersOption = DEFAULT_WORKERS,
     backend: BackendOption = Backend.local,
     ray_address: RayAddressOption = None,
@@ -571,15 +577,17 @@ def execute_command(
     quiet: QuietOption = False,
 ) -> None:
     """Climb closed-loop in a noisy world: the controller on the state estimate every control
-    step, the next footstep from the estimated state reached (follow the plan, replan on drift
-    or a failed move).
+    step (with --replay-targets, a planned footstep sends the planner's own servo targets
+    instead), the next footstep from the estimated state reached (follow the plan, replan on
+    drift or a failed move).
 
     --out is the run directory (default runs/execute-<obstacle>-<noise>-seed<seed>/), with
     execution.json, trajectory.npz and summary.md rewritten after every footstep; --gif renders
     the run with the planned footholds drawn (green: the nominal plan, orange: a replan). Exit 1
     when the robot does not climb (a fall, with its kind), 130 when interrupted (the footsteps
     done are kept)."""
-    settings = ExecuteSettings(plan_width=beam_width, replan_width=replan_width, replan_horizon=replan_horizon)
+    settings = ExecuteSettings(plan_width=beam_width, replan_width=replan_width, replan_horizon=replan_horizon,
+                               replay_targets=replay_targets)
     with interruptible("no execution record written (the run had not started)"), bad_input_exits():
         with progress_bars(quiet) as bars, _executor(ctx, workers, backend, ray_address) as executor:
             steps = bars.add("footsteps", total=settings.max_moves)

@@ -126,6 +126,25 @@ def test_at_none_with_the_planners_contact_restarts_the_4cm_plan_is_made_move_fo
     assert done[:-1] == planned[:-1] and done[-1][:2] == planned[-1][:2] and done[-1][2] + rest == planned[-1][2]
 
 
+def test_replaying_the_plans_targets_at_none_retraces_the_plan_row_for_row(tmp_path: Path):
+    """`replay_targets`: a planned footstep is made by sending the planner's servo targets. At
+    `none`, with the planner's contact restarts, the robot's world then passes through the plan's
+    own states, control row for control row, and climbs without a replan."""
+    plan = load_plan(Path(__file__).resolve().parents[1] / "results" / "plans" / "step4cm" / "plan.json")
+    params = ControllerParams.from_record(plan.document["params"], plan.plan_json)
+    fit = load_value(VALUE, FEATURE_NAMES)
+    settings = PlannerSettings.from_dict(plan.document["settings"])
+    result = ex.execute(check_terrain(plan), params, fit.value, load_noise_level("none"), 0, tmp_path / "run",
+                        provenance(command="test"), settings, ex.ExecuteSettings(restart_contacts=True, replay_targets=True),
+                        None, plan)
+    assert result.success and result.record["totals"]["replans"] == 0
+    assert [f["control_rows"] for f in result.record["footsteps"]] == [f["control_rows"] for f in plan.document["footsteps"]]
+    rows = plan.footstep_rows[-1][1]
+    done = load_npz(tmp_path / "run" / "trajectory.npz")
+    np.testing.assert_array_equal(done["q_target"][:rows], plan.arrays["q_target"][:rows])
+    np.testing.assert_array_equal(done["base_pos"][:rows], plan.arrays["base_pos"][:rows])
+
+
 def test_the_robots_world_is_the_drawn_one_and_the_trajectory_says_so(course, tmp_path: Path):
     """At `mild` the trajectory carries the world the seed drew: per-foot friction, link masses,
     torque caps, the moved boxes (none here), and the noise record carries the draws."""

@@ -155,6 +155,12 @@ class ExecuteSettings:
             to the next (PyBullet's warm-started impulses and friction anchors) make the first
             move of step4cm 2 rows shorter than planned and the run drifts from there
             (tests/test_execute.py).
+        replay_targets: make a planned footstep by sending the servo targets the planner's move
+            sent (the plan's own rows, as the open-loop replay does), with the safety monitor
+            and the estimate running, instead of running the controller on the estimate; the
+            checks after it (drift from the plan's prediction, a failed move) and the replans
+            are as without it. A move tried after a replan found no placement that succeeds
+            (`replan_least_failed`) has no rows and runs the controller.
     """
 
     plan_width: int = 10
@@ -172,6 +178,7 @@ class ExecuteSettings:
     max_moves: int = 40
     frame_every: int = 8
     restart_contacts: bool = False
+    replay_targets: bool = False
 
     def __post_init__(self) -> None:
         for name in ("plan_width", "replan_width", "replan_horizon", "max_moves", "frame_every", "settle_control_steps"):
@@ -274,6 +281,7 @@ class PlannedStep:
     base_pos: np.ndarray | None
     feet: np.ndarray | None
     source: str  # "plan" (the nominal plan) or "replan"
+    targets: np.ndarray | None = None  # (N, 12) rad: the servo targets the planner's move sent
 
 
 class ExecutionInterrupted(KeyboardInterrupt):
@@ -333,7 +341,12 @@ class _Trajectory:
 
 def nominal_steps_of_result(transitions, source: str) -> list[PlannedStep]:
     """The placements of a search path (planner transitions) with their predicted states."""
-    return [PlannedStep(t.action, t.state.omega[:3].copy(), t.state.feet.copy(), source) for t in transitions]
+    return [PlannedStep(t.action, t.state.omega[:3].copy(), t.state.feet.copy(), source, _sent_targets(t)) for t in transitions]
+
+
+def _sent_targets(transition) -> np.ndarray | None:
+    outcome = transition.info["record"].outcome
+    return None if outcome is None else np.array(outcome.targets, dtype=float)
 
 
 def nominal_steps_of_plan(plan: LoadedPlan) -> list[PlannedStep]:
@@ -342,7 +355,7 @@ def nominal_steps_of_plan(plan: LoadedPlan) -> list[PlannedStep]:
     kin = get_kinematics(load_robot())
     a = plan.arrays
     steps = []
-    for info, (_, stop) in zip(plan.document["footsteps"], plan.footstep_rows):
+    for info, (start, stop) in zip(plan.document["footsteps"], plan.footstep_rows):
         action = FootAction(int(info["action_index"]), FOOT_INDEX[info["foot"]], tuple(info["offset"]), tuple(info["target"]))
         last = stop - 1
         base = np.array(a["base_pos"][last], dtype=float)
@@ -350,7 +363,7 @@ def nominal_steps_of_plan(plan: LoadedPlan) -> list[PlannedStep]:
         if "base_quat" in a and last >= 0:
             omega = np.concatenate([base, rpy_from_quaternion(a["base_quat"][last]), a["q"][last]])
             feet = kin.foot_positions(omega)
-        steps.append(PlannedStep(action, base, feet, "plan"))
+        steps.append(PlannedStep(action, base, feet, "plan", np.array(a["q_target"][start:stop], dtype=float)))
     return steps
 
 
@@ -547,6 +560,8 @@ class ClosedLoopRun:
         # command, so servo noise never accumulates across moves.
         world.set_targets(self.intended)
         self.estimator.start_move([j for j in range(4) if j != step.action.foot])
+        if self.settings.replay_targets and step.targets is not None and len(step.targets):
+            return self.replay_move(step)
         goal = np.array(step.action.target) - np.array([0.0, 0.0, self.touchdown_depth])
         move = FootMove(world, step.action.foot, goal, self.params, self.servo_rng,
                         limits=self.limits, servo_noise_std=self.level.servo_noise_rad, observe=self.observe,
@@ -563,6 +578,56 @@ class ClosedLoopRun:
         self.sim_time += outcome.duration
         contacts = world.contacts()
         for link in contacts.non_foot_links:
+            self.non_foot_touches.setdefault(link, self.sim_time)
+        return outcome
+
+    def replay_move(self, step: PlannedStep) -> MoveOutcome:
+        """One footstep made by sending the planner's servo targets (`replay_targets`), each
+        with the servo noise, the estimate fed one reading per control step as in a controlled
+        move. It ends early as a controlled move's safety monitor would (a non-foot touch, a
+        tip, a support foot slipping past `slip_tolerance_m`); otherwise it is reached, and the
+        drift check after it judges where the foot went."""
+        world, limits = self.world, self.limits
+        foot = step.action.foot
+        support = [j for j in range(4) if j != foot]
+        rows = np.asarray(step.targets, dtype=float)
+        n = len(rows)
+        sent, base, rpy, joints = np.empty((n, 12)), np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 12))
+        support_start = world.foot_positions()[support]
+        tip = math.radians(limits.tip_limit_deg)
+        status, max_drift, done = "reached", 0.0, 0
+        for k in range(n):
+            command = rows[k]
+            if self.level.servo_noise_rad > 0.0:
+                command = command + self.servo_rng.normal(0.0, self.level.servo_noise_rad, 12)
+            world.set_targets(command)
+            world.control_step()
+            sent[k] = world.targets
+            measured = world.omega()
+            base[k], rpy[k], joints[k] = measured[:3], measured[3:6], measured[6:]
+            estimate = self.observe(measured)
+            done = k + 1
+            drift = world.foot_positions()[support] - support_start
+            max_drift = max(max_drift, float(np.sqrt(np.einsum("ij,ij->i", drift, drift).max())))
+            if self.gif is not None and done % self.settings.frame_every == 0:
+                self.frames.append(world.render(400, 300))
+            contacts = world.contacts()
+            if contacts.non_foot_links:
+                status = "non_foot_contact"
+            elif abs(measured[3]) > tip or abs(measured[4]) > tip:
+                status = "tip_over"
+            elif max_drift > limits.slip_tolerance:
+                status = "support_slip"
+            if status != "reached":
+                break
+        sent, base, rpy, joints = sent[:done], base[:done], rpy[:done], joints[:done]
+        self.intended = rows[done - 1].copy()
+        foot_error = float(np.linalg.norm(self.kin.foot_positions(estimate)[foot] - np.array(step.action.target)))
+        outcome = MoveOutcome(status, done * self.control_dt, done, foot_error, math.inf, max_drift,
+                              np.full(done, np.nan), sent, base, joints, rpy)
+        self.trajectory.add(sent, np.concatenate([base, rpy, joints], axis=1), len(self.footsteps))
+        self.sim_time += outcome.duration
+        for link in world.contacts().non_foot_links:
             self.non_foot_touches.setdefault(link, self.sim_time)
         return outcome
 
