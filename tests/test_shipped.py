@@ -53,13 +53,14 @@ def test_shipped_labels_and_value_rank_the_demonstration_first():
 
 @pytest.mark.parametrize("plan_dir", ["step4cm", "irregular_6_3", "angled_step4cm_20deg", "step6cm", "four_heights_w2"])
 def test_committed_plan_replays_open_loop_to_what_the_planner_found(plan_dir):
-    # The paper's headline cases climb with artifacts made from flat and the 2.6 cm step only;
-    # the others do not (README), and their partial plans replay to that failure.
+    # With artifacts made from flat and the 2.6 cm step only, the paper's headline cases climb at
+    # width 10 and the +20 deg and 6 cm steps at the fallback width 30; the four heights at
+    # width 2 does not (README), and its partial plan replays to that failure.
     plan = load_plan(PACKAGE_ROOT / "results" / "plans" / plan_dir / "plan.json")
     cfg = check_terrain(plan)
     result = replay(plan, cfg)
     assert result.success == plan.document["success"], result
-    if plan_dir in ("step4cm", "irregular_6_3"):
+    if plan_dir != "four_heights_w2":
         assert result.success, result
 
 
