@@ -51,9 +51,9 @@ schema_version: 1
 kind: bench_suite
 name: one_cell
 obstacles:
-  - {family: step, height_cm: [0]}
+  - {obstacle: flat}
 methods:
-  - {name: greedy, planner: greedy}
+  - {name: beam5, planner: beam, width: 5}   # the shipped controller walks flat ground from width 5 (3 dead-ends)
 replay_noise_seeds: 1
 """
 
@@ -234,7 +234,7 @@ def test_eval_lowlevel_on_ray_prints_what_the_local_backend_prints(ray_local, tw
     assert on_ray.stdout == local.stdout and on_ray.stderr == ""
 
 
-@pytest.mark.slow  # starts Ray, then one suite cell (a greedy climb of flat ground and 2 replays) twice
+@pytest.mark.slow  # starts Ray, then one suite cell (a width-5 walk over flat ground and its replays) twice
 def test_a_suite_on_ray_gives_the_local_results(ray_local, tmp_path: Path):
     suite = tmp_path / "one_cell.yaml"
     suite.write_text(ONE_CELL)
