@@ -627,7 +627,7 @@ class ClosedLoopRun:
                               np.full(done, np.nan), sent, base, joints, rpy)
         self.trajectory.add(sent, np.concatenate([base, rpy, joints], axis=1), len(self.footsteps))
         self.sim_time += outcome.duration
-        for link in world.contacts().non_foot_links:
+        for link in contacts.non_foot_links:  # the last control step's, as run_move records them
             self.non_foot_touches.setdefault(link, self.sim_time)
         return outcome
 
