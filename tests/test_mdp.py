@@ -119,6 +119,25 @@ def test_a_fallback_width_searches_again_only_after_a_dead_end(monkeypatch: pyte
     assert tuple(searched) == widths and result.widths_searched == widths and result.width == widths[-1]
 
 
+def test_a_clearance_fails_moves_that_pass_closer_to_the_terrain_and_zero_is_the_paper_planner(step_mdp):
+    # The tibias stand 8-15 mm above flat ground: a 2 cm clearance fails the first move at its
+    # first control step, with its own kind; no clearance (the default) leaves the move as it was.
+    terrain = load_terrain(resolve_obstacle("step2_6cm"))
+    assert PlannerSettings().clearance_m == 0.0 and step_mdp.limits.clearance == 0.0
+    strict = FootstepMDP(terrain, PARAMS, dataclasses.replace(PlannerSettings(), clearance_m=0.02))
+    try:
+        assert strict.limits.clearance == 0.02
+        root = strict.root()
+        action = strict.actions(root)[7]
+        failed = strict.step(root, action)
+        assert failed.terminal and not failed.success
+        assert failed.info["record"].status == "clearance" and failed.info["record"].outcome.control_steps == 1
+    finally:
+        strict.close()
+    plain = step_mdp.step(step_mdp.root(), step_mdp.actions(step_mdp.root())[7])
+    assert plain.info["record"].status != "clearance"
+
+
 def test_suboptimal_rules_cover_the_paper_kinds(step_mdp):
     root = step_mdp.root()
     best = step_mdp.actions(root)[9]

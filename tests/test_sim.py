@@ -132,6 +132,20 @@ def test_body_on_ground_is_a_non_foot_contact():
         assert not c.feet.any()
 
 
+def test_non_foot_links_within_a_distance_of_the_terrain():
+    # Standing at the start on flat ground the tibias pass 8-15 mm above it (measured); the
+    # clearance test sees them within 2 cm and nothing within 1 mm, and a touching body is near.
+    with World(terrain_config_from_dict(FLAT)) as w:
+        w.reset_to_start()
+        assert w.non_foot_links_within(0.02) == ("lf_tibia", "lr_tibia", "rf_tibia", "rr_tibia")
+        assert w.non_foot_links_within(0.001) == ()
+        assert not w.contacts().non_foot_links
+        r = w.robot.foot_radius
+        feet = np.array([[0.075, 0.132, r + 0.003], [0.075, -0.132, r + 0.003], [-0.075, 0.132, r + 0.003], [-0.075, -0.132, r + 0.003]])
+        w.place_stance((0.0, 0.0, 0.5 * w.robot.body_size[2] + 0.0005), (0.0, 0.0, 0.0), feet)
+        assert "body" in w.non_foot_links_within(0.001)
+
+
 def test_snapshot_restore_is_bit_identical(step_world):
     w = step_world
     w.reset_to_start()

@@ -67,6 +67,10 @@ class PlannerSettings:
     # (`FootstepMDP.step_many`), bit for bit. 1 simulates every move apart. Smaller jobs balance
     # the workers better at the end of a depth; larger ones share more.
     siblings_per_job: int = 5
+    # m a non-foot link must keep from the terrain in every planned move (`MoveLimits.clearance`;
+    # 0: the paper's planner, where only a touch fails a move). Clearance to spare is what lets a
+    # plan survive boxes a few mm off and a state a few mm from the plan's (issue 12).
+    clearance_m: float = 0.0
 
     @classmethod
     def from_dict(cls, recorded: dict[str, Any]) -> PlannerSettings:
@@ -156,7 +160,7 @@ class FootstepMDP:
         self.cfg = terrain
         self.params = params
         self.settings = settings
-        self.limits = limits if limits is not None else MoveLimits(early_ends=settings.early_ends)
+        self.limits = limits if limits is not None else MoveLimits(early_ends=settings.early_ends, clearance=settings.clearance_m)
         self.world = World(terrain)
         self.kin = get_kinematics(self.world.robot)
         self.lookahead = None if settings.lookahead is None else Lookahead(self.kin, self.world.terrain, settings.lookahead, params.rho8)

@@ -7,7 +7,8 @@ A move ends as
   building after touchdown and lift a support foot — DESIGN.md);
 - or failed: `time_limit`, `tip_over` (|roll| or |pitch| beyond `tip_limit_deg`), `support_slip`
   (a support foot drifted beyond `slip_tolerance` from where it started), `non_foot_contact` (a
-  link other than a foot touched the terrain), `numerical` (NaN or an exploding state);
+  link other than a foot touched the terrain), `clearance` (with `MoveLimits.clearance`: one
+  came closer to it than that), `numerical` (NaN or an exploding state);
 - or, with `MoveLimits.early_ends` (the planner's, not the policy search's), ended early because it
   cannot succeed (`EarlyEnds`): `stalled`, `unsupported`, `tipping`, `foot_on_face`. An early end
   only ever turns a move that goes on into a failure, so a move that is reached with early ends
@@ -34,7 +35,7 @@ from quadclimb.sim import World
 from quadclimb.terrain import Terrain
 
 EARLY_END_KINDS = ("stalled", "unsupported", "tipping", "foot_on_face")
-FAILURE_KINDS = ("time_limit", "tip_over", "support_slip", "non_foot_contact", "numerical", *EARLY_END_KINDS)
+FAILURE_KINDS = ("time_limit", "tip_over", "support_slip", "non_foot_contact", "clearance", "numerical", *EARLY_END_KINDS)
 
 
 @dataclass(frozen=True)
@@ -82,6 +83,10 @@ class MoveLimits:
     # aimed below a mapped surface that is uncertain by this much (closed-loop execution). 0 (the
     # default) is the plain distance to the goal.
     vertical_slack: float = 0.0
+    # m: a non-foot link closer than this to the terrain fails the move (`clearance`), so that a
+    # plan keeps its legs and body that far from every box (robust plans, issue 12). 0 (the
+    # default): only a touch fails it.
+    clearance: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -309,6 +314,8 @@ class FootMove:
         self._foot_touching[k] = touching
         if contacts.non_foot_links:
             self.status = "non_foot_contact"
+        elif limits.clearance > 0.0 and world.non_foot_links_within(limits.clearance):
+            self.status = "clearance"
         elif abs(measured[3]) > self._tip or abs(measured[4]) > self._tip:
             self.status = "tip_over"
         elif self.max_drift > limits.slip_tolerance:

@@ -426,6 +426,19 @@ class World:
             foot_forces=np.array(forces),
         )
 
+    def non_foot_links_within(self, distance: float) -> tuple[str, ...]:
+        """Names of the robot's non-foot links closer than `distance` (m) to any terrain body
+        now (one getClosestPoints call per body): the planner's clearance test
+        (`MoveLimits.clearance`), which a link that merely touches also fails."""
+        near: set[str] = set()
+        leg_of_foot, name_of = self._leg_of_foot, self._link_name_of
+        for body in self.terrain_bodies:
+            for pt in pybullet.getClosestPoints(self.robot_id, body, distance, physicsClientId=self.client):
+                # pt: (flag, bodyA, bodyB, linkA, linkB, posA, posB, normal, distance, ...)
+                if pt[3] not in leg_of_foot and pt[8] < distance:
+                    near.add(name_of[pt[3]])
+        return tuple(sorted(near))
+
     def standing_feet(self, gap: float = STANDING_GAP) -> np.ndarray:
         """(4,) bool: which feet the robot stands on — touching the terrain now, or resting
         within `gap` m of the surface under their centre. PyBullet's contact points of one
