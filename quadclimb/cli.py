@@ -32,6 +32,8 @@ from quadclimb.cli_options import (
     Backend,
     BackendOption,
     BeamWidthOption,
+    ClearanceOption,
+    EdgeClearanceOption,
     GifOption,
     NoiseSeedOption,
     ObstacleOption,
@@ -435,6 +437,8 @@ def plan(
     gamma: Annotated[
         Optional[float], typer.Option(help="Discount factor; the value's own (default) is the only one accepted.", min=0.0, max=1.0)
     ] = None,
+    clearance: ClearanceOption = None,
+    edge_clearance: EdgeClearanceOption = None,
     out: OutOption = None,
     gif: GifOption = None,
     quiet: QuietOption = False,
@@ -473,6 +477,8 @@ def plan(
                 exhaustive=no_screen,
                 gamma=gamma,
                 fallback_width=fallback_width or None,
+                clearance=clearance,
+                edge_clearance=edge_clearance,
             )
     best = result.best
     verdict = "reached the goal" if result.success else f"did not reach the goal ({result.search.stop_reason})"
@@ -569,6 +575,8 @@ def execute_command(
                      help="Make a planned footstep by sending the planner's servo targets (checked by the safety monitor and "
                      "the drift check after it), or by running the controller on the state estimate."),
     ] = ExecuteSettings.replay_targets,
+    clearance: ClearanceOption = None,
+    edge_clearance: EdgeClearanceOption = None,
     workers: WorkersOption = DEFAULT_WORKERS,
     backend: BackendOption = Backend.local,
     ray_address: RayAddressOption = None,
@@ -585,7 +593,8 @@ def execute_command(
     execution.json, trajectory.npz and summary.md rewritten after every footstep; --gif renders
     the run with the planned footholds drawn (green: the nominal plan, orange: a replan). Exit 1
     when the robot does not climb (a fall, with its kind), 130 when interrupted (the footsteps
-    done are kept)."""
+    done are kept). Replans search with the planner settings of the plan followed (--plan's
+    file's, else those --clearance and --edge-clearance give the nominal plan)."""
     settings = ExecuteSettings(plan_width=beam_width, replan_width=replan_width, replan_horizon=replan_horizon,
                                replay_targets=replay_targets)
     with interruptible("no execution record written (the run had not started)"), bad_input_exits():
@@ -603,6 +612,8 @@ def execute_command(
                 gif=gif,
                 plan_json=plan,
                 settings=settings,
+                clearance=clearance,
+                edge_clearance=edge_clearance,
                 on_depth=lambda depth, beam, best: steps.note(plan=f"nominal plan depth {depth}"),
                 on_footstep=lambda run: steps.update(completed=len(run.footsteps)),
             )

@@ -109,6 +109,18 @@ BeamWidthOption = Annotated[
     int,
     typer.Option("--beam-width", min=1, help="Beam width of the footstep search (paper: 10)."),
 ]
+ClearanceOption = Annotated[
+    Optional[float],
+    typer.Option("--clearance", min=0.0, max=0.05,
+                 help="m that every non-foot link must keep from the terrain in a planned move (a move passing closer fails; "
+                 "default 0: only a touch fails it, the paper's planner). A robust plan's margin for a world a few mm off."),
+]
+EdgeClearanceOption = Annotated[
+    Optional[float],
+    typer.Option("--edge-clearance", min=0.0, max=0.05,
+                 help="m that a foothold must keep from a box's rim (closer placements are screened out; default 0.0005). "
+                 "A robust plan's margin for boxes a few mm from where the terrain file has them."),
+]
 QuietOption = Annotated[
     bool,
     typer.Option("--quiet", "-q", help="No progress bar on stderr (there is none when stderr is not a terminal)."),

@@ -342,3 +342,9 @@ def test_plan_searches_with_the_values_own_gamma(tmp_path: Path):
     refused = runner.invoke(app, [*base, "--gamma", "0.9", "-o", str(tmp_path / "r")])
     assert refused.exit_code == 2 and "--gamma" in refused.output and "0.95" in refused.output
     assert len(refused.output.strip().splitlines()) == 1 and not (tmp_path / "r").exists()
+    robust = runner.invoke(app, [*base, "--clearance", "0.005", "--edge-clearance", "0.012", "-o", str(tmp_path / "s")])
+    assert robust.exit_code == 1, robust.output
+    recorded = json.loads((tmp_path / "s" / "plan.json").read_text())["settings"]
+    assert recorded["clearance_m"] == 0.005 and recorded["lookahead"]["edge_clearance"] == 0.012
+    screenless = runner.invoke(app, [*base, "--no-screen", "--edge-clearance", "0.012", "-o", str(tmp_path / "t")])
+    assert screenless.exit_code == 2 and "--edge-clearance" in screenless.stderr and not (tmp_path / "t").exists()

@@ -234,6 +234,19 @@ def test_a_bad_noise_file_is_one_line_and_exit_2(course, tmp_path: Path):
     other = runner.invoke(app, ["execute", "--obstacle", "step4cm", "--noise", "mild", "--seed", "0", "--workers", "1",
                                 "--plan", str(course["plan_json"]), "-o", str(tmp_path / "run")])
     assert other.exit_code == 2 and "sha256" in other.stderr  # a plan of another terrain
+    margins = runner.invoke(app, ["execute", "--obstacle", str(course["terrain"].path), "--noise", "mild", "--seed", "0",
+                                  "--workers", "1", "--plan", str(course["plan_json"]), "--clearance", "0.005", "-o", str(tmp_path / "run")])
+    assert margins.exit_code == 2, margins.output
+    (line,) = margins.stderr.splitlines()
+    assert "--clearance" in line and "--plan" in line and not (tmp_path / "run").exists()
+
+
+def test_replans_search_with_the_settings_of_the_plan_followed(course):
+    # A robust plan's margins must hold in its replans: they come from the plan file, gamma from the value.
+    plan = load_plan(course["plan_json"])
+    settings = ex.plan_settings(plan, 0.8)
+    assert settings.gamma == 0.8
+    assert replace(settings, gamma=plan.document["settings"]["gamma"]) == PlannerSettings.from_dict(plan.document["settings"])
 
 
 def test_an_identity_observation_leaves_a_move_as_it_was(course):

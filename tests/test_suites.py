@@ -25,6 +25,7 @@ from quadclimb.experiments.suites import (
     step_terrain,
 )
 from quadclimb.parallel import SerialExecutor
+from quadclimb.schema import ConfigError
 
 runner = CliRunner()
 
@@ -144,6 +145,9 @@ def test_a_killed_run_keeps_its_finished_cells(tmp_path: Path):
         (("replay_noise_seeds: 2", "robustness: {method: beam2, noise: [mild], budget: 3}"), "robustness.budget"),
         (("width: 2}", "width: 2, fallback_width: 2}"), "methods[1].fallback_width"),
         (("planner: greedy}", "planner: greedy, fallback_width: 30}"), "methods[0].fallback_width"),
+        (("width: 2}", "width: 2, clearance_m: -0.001}"), "methods[1].clearance_m"),
+        (("width: 2}", "width: 2, edge_clearance_m: 0.5}"), "methods[1].edge_clearance_m"),
+        (("width: 2}", "width: 2, clearance_m: five}"), "methods[1].clearance_m"),
     ],
 )
 def test_bad_suite_files_exit_2_with_one_line(tmp_path: Path, change, key):
@@ -268,6 +272,38 @@ def test_a_fallback_width_makes_only_the_cells_without_a_first_search_plan_stale
     once_widened.write_text(json.dumps(record))
     assert SuiteRun(load_suite(suite), run.out, SerialExecutor()).load_cell("step4cm", "beam2") is not None
     assert SuiteRun(run.suite, run.out, SerialExecutor()).load_cell("step4cm", "beam2") is None  # no fallback now
+
+
+def test_planner_settings_recorded_before_a_field_existed_keep_their_cells(tmp_path: Path):
+    # A cell recorded before `clearance_m` existed was planned with no clearance, today's default.
+    run = finished_tiny(tmp_path)
+    path = cell_dir(run.out, "step4cm", "beam2") / "cell.json"
+    cell = json.loads(path.read_text())
+    del cell["inputs"]["planner_settings"]["clearance_m"]
+    path.write_text(json.dumps(cell))
+    assert SuiteRun(run.suite, run.out, SerialExecutor()).load_cell("step4cm", "beam2") is not None
+    cell["inputs"]["planner_settings"]["clearance_m"] = 0.005
+    path.write_text(json.dumps(cell))
+    later = SuiteRun(run.suite, run.out, SerialExecutor())
+    assert later.load_cell("step4cm", "beam2") is None and later.stale[("step4cm", "beam2")] == "planner_settings changed"
+
+
+def test_a_methods_margins_are_its_cells_planner_settings_and_only_its_own(tmp_path: Path):
+    # A robust method plans with its clearance and edge screen; the suite's other methods keep
+    # the default planner, and their finished cells stay valid when the robust method is added.
+    run = finished_tiny(tmp_path)
+    suite = tmp_path / "robust.yaml"
+    suite.write_text(TINY.replace("width: 2}", "width: 2}\n  - {name: robust, planner: beam, width: 2, clearance_m: 0.005, "
+                                  "edge_clearance_m: 0.012}"))
+    robust = SuiteRun(load_suite(suite), run.out, SerialExecutor())
+    settings = robust.settings_for(robust.suite.method("robust"))
+    assert settings.clearance_m == 0.005 and settings.lookahead.edge_clearance == 0.012
+    assert robust.settings_for(robust.suite.method("beam2")) == run.settings
+    assert robust.inputs("step4cm", "robust")["planner_settings"]["clearance_m"] == 0.005
+    assert robust.load_cell("step4cm", "beam2") is not None and robust.load_cell("step4cm", "robust") is None
+    exhaustive = SuiteRun(load_suite(suite), run.out, SerialExecutor(), exhaustive=True)
+    with pytest.raises(ConfigError, match="edge_clearance_m"):
+        exhaustive.settings_for(exhaustive.suite.method("robust"))
 
 
 def test_fresh_and_cells_from_before_inputs_are_recomputed(tmp_path: Path):

@@ -46,8 +46,7 @@ from typing import Any
 from quadclimb import __version__
 from quadclimb.artifacts import atomic_write_text, provenance, sha256_file
 from quadclimb.config import resolve_noise_level
-from quadclimb.highlevel.commands import planner_settings as command_planner_settings
-from quadclimb.highlevel.execute import ExecuteSettings, execute
+from quadclimb.highlevel.execute import ExecuteSettings, execute, plan_settings
 from quadclimb.highlevel.features import FEATURE_NAMES
 from quadclimb.highlevel.plan_io import check_terrain, load_plan
 from quadclimb.highlevel.replay import replay
@@ -137,7 +136,7 @@ def run_one(job: RunJob) -> dict[str, Any]:
         with SerialExecutor() as executor:
             result = execute(terrain, params, fit.value, level, job.seed, out,
                              provenance(command=f"bench-suite robustness run {out.name}", seed=job.seed),
-                             command_planner_settings(gamma=fit.gamma), EXECUTE_SETTINGS, executor, plan)
+                             plan_settings(plan, fit.gamma), EXECUTE_SETTINGS, executor, plan)
         # The trajectory is remade by the same execute command (module docstring); the record stays.
         (out / "trajectory.npz").unlink(missing_ok=True)
         totals = result.record["totals"]

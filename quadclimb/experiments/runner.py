@@ -36,7 +36,7 @@ from quadclimb.baselines.rrt import RRTSettings, rrt_plan
 from quadclimb.config import dump_terrain, load_terrain
 from quadclimb.experiments import robustness as rb
 from quadclimb.experiments.suites import MethodSpec, ObstacleSpec, Suite, step_terrain
-from quadclimb.highlevel.commands import run_fit_value
+from quadclimb.highlevel.commands import run_fit_value, with_margins
 from quadclimb.highlevel.features import FEATURE_NAMES
 from quadclimb.highlevel.mdp import PlannerSettings
 from quadclimb.highlevel.plan_io import check_terrain, load_plan, write_plan
@@ -142,7 +142,7 @@ class SuiteRun:
             "terrain_sha256": sha256_file(self.terrain_path(spec)),
             "method": _method_dict(method),
             "params": self.params.to_record(),
-            "planner_settings": json.loads(json.dumps(asdict(self.settings))),
+            "planner_settings": json.loads(json.dumps(asdict(self.settings_for(method)))),
             "replay_noise_seeds": self.suite.replay_noise_seeds,
             "package_version": __version__,
         }
@@ -168,13 +168,29 @@ class SuiteRun:
             return None
         if self.suite.method(method).value is not None:
             self.value_path(self.suite.method(method))  # refit first if the labels changed
-        changed = [key for key, value in self.inputs(obstacle, method).items() if recorded.get(key) != value]
+        changed = [key for key, value in self.inputs(obstacle, method).items()
+                   if recorded.get(key) != value
+                   and not (key == "planner_settings" and self._same_settings(recorded.get(key), self.suite.method(method)))]
         if changed == ["method"] and _same_but_fallback(recorded["method"], self.inputs(obstacle, method)["method"], cell):
             changed = []
         if changed:
             self.stale[(obstacle, method)] = ", ".join(changed) + " changed"
             return None
         return cell
+
+    def settings_for(self, method: MethodSpec) -> PlannerSettings:
+        """The planner settings of `method`'s cells: the suite run's, with the method's margins."""
+        if method.edge_clearance_m is not None and self.settings.lookahead is None:
+            index = [m.name for m in self.suite.methods].index(method.name)
+            raise ConfigError(self.suite.path, f"methods[{index}].edge_clearance_m", "the screened planner (not --no-screen)")
+        return with_margins(self.settings, method.clearance_m, method.edge_clearance_m)
+
+    def _same_settings(self, recorded: Any, method: MethodSpec) -> bool:
+        """Planner settings recorded before a field was added (so at its default) are today's."""
+        try:
+            return isinstance(recorded, dict) and PlannerSettings.from_dict(recorded) == self.settings_for(method)
+        except (KeyError, TypeError):  # a field today's settings do not have
+            return False
 
     def run_cell(self, obstacle: str, method_name: str, done: dict[tuple[str, str], dict]) -> dict[str, Any]:
         spec = self.suite.obstacle(obstacle)
@@ -183,7 +199,7 @@ class SuiteRun:
         terrain = load_terrain(terrain_path)
         value_path = self.value_path(method)
         directory = cell_dir(self.out, obstacle, method_name)
-        settings = self.settings
+        settings = self.settings_for(method)
         extra: dict[str, Any] = {}
         start = time.perf_counter()
         if method.planner == "rrt":
@@ -401,8 +417,9 @@ def describe(cell: dict[str, Any]) -> str:
 
 def _method_dict(method: MethodSpec) -> dict[str, Any]:
     plain = json.loads(json.dumps(asdict(method)))
-    if plain["fallback_width"] is None:
-        del plain["fallback_width"]  # as cells recorded methods before the fallback existed
+    for later in ("fallback_width", "clearance_m", "edge_clearance_m"):
+        if plain[later] is None:
+            del plain[later]  # as cells recorded methods before the option existed
     return plain
 
 

@@ -16,6 +16,7 @@ obstacles:                        # each entry: a family with parameter lists, o
 methods:
   - {name: beam10, planner: beam, width: 10}                 # shipped value weights
   - {name: beam10w30, planner: beam, width: 10, fallback_width: 30}   # width 30 if 10 dead-ends
+  - {name: robust, planner: beam, width: 10, clearance_m: 0.005, edge_clearance_m: 0.012}   # margins
   - {name: beam2_beta0, planner: beam, width: 2, value: {method: qp, beta: 0}}
   - {name: greedy, planner: greedy}
   - {name: rrt, planner: rrt, budget: {factor: 10, of: beam10}}   # wall budget = 10 x that cell's
@@ -94,6 +95,8 @@ class MethodSpec:
     width: int = 10
     value: ValueSpec | None = None  # None: the shipped value weights
     fallback_width: int | None = None  # beam: search again this wide when `width` dead-ends
+    clearance_m: float | None = None  # beam, greedy: a robust plan's margins (`commands.with_margins`);
+    edge_clearance_m: float | None = None  # None: the planner's defaults
     budget_factor: float = 10.0  # rrt: wall budget = factor x the reference cell's planning time
     budget_of: str | None = None  # rrt: the method whose cell on the same obstacle is the reference
     budget_s: float | None = None  # rrt: or a fixed budget
@@ -278,7 +281,8 @@ def _obstacles(entry: Any, index: int, file: Path) -> list[ObstacleSpec]:
 
 def _method(entry: Any, index: int, file: Path) -> MethodSpec:
     key = f"methods[{index}]"
-    entry = check_mapping(entry, file, key, {"name", "planner", "width", "fallback_width", "value", "budget"})
+    entry = check_mapping(entry, file, key, {"name", "planner", "width", "fallback_width", "value", "budget", "clearance_m",
+                                             "edge_clearance_m"})
     name = entry.get("name")
     if not isinstance(name, str) or not name or "/" in name:
         raise ConfigError(file, f"{key}.name", f"a method name (no '/'), got {name!r}")
@@ -298,7 +302,13 @@ def _method(entry: Any, index: int, file: Path) -> MethodSpec:
     fallback = entry.get("fallback_width")
     if fallback is not None and (planner != "beam" or isinstance(fallback, bool) or not isinstance(fallback, int) or fallback <= width):
         raise ConfigError(file, f"{key}.fallback_width", f"with planner beam, an integer wider than width {width}, got {fallback!r}")
-    spec = MethodSpec(name, planner, width if planner == "beam" else 1, value, fallback_width=fallback)
+    margins = {}
+    for margin in ("clearance_m", "edge_clearance_m"):
+        if margin in entry:
+            if planner == "rrt":
+                raise ConfigError(file, f"{key}.{margin}", "no value with planner rrt (a margin of the beam and greedy planners)")
+            margins[margin] = check_number(entry[margin], file, f"{key}.{margin}", 0.0, 0.05)
+    spec = MethodSpec(name, planner, width if planner == "beam" else 1, value, fallback_width=fallback, **margins)
     if planner == "rrt":
         budget = check_mapping(entry.get("budget", {}), file, f"{key}.budget", {"factor", "of", "seconds"})
         if "seconds" in budget:

@@ -50,10 +50,17 @@ ACTION_GRIDS: dict[int, tuple[tuple[float, ...], tuple[float, ...]]] = {
 
 
 def planner_settings(
-    actions: int = 15, max_steps: int | None = None, gamma: float | None = None, exhaustive: bool = False
+    actions: int = 15,
+    max_steps: int | None = None,
+    gamma: float | None = None,
+    exhaustive: bool = False,
+    clearance: float | None = None,
+    edge_clearance: float | None = None,
 ) -> PlannerSettings:
     """The planner's settings from the command line's options; `exhaustive` (`--no-screen`):
-    no screens, no lazy expansion, no early ends: every placement simulated to its end."""
+    no screens, no lazy expansion, no early ends: every placement simulated to its end.
+    `clearance` (m, `--clearance`) and `edge_clearance` (m, `--edge-clearance`, a screen, so not
+    with `exhaustive`): see `with_margins`."""
     if actions not in ACTION_GRIDS:
         raise ConfigError("<command line>", "--actions", f"one of {sorted(ACTION_GRIDS)} placements")
     dx, dy = ACTION_GRIDS[actions]
@@ -63,6 +70,22 @@ def planner_settings(
         settings = replace(settings, max_steps=max_steps)
     if gamma is not None:
         settings = replace(settings, gamma=gamma)
+    if edge_clearance is not None and exhaustive:
+        raise ConfigError("<command line>", "--edge-clearance", "the screened planner (it is a screen), not with --no-screen")
+    return with_margins(settings, clearance, edge_clearance)
+
+
+def with_margins(settings: PlannerSettings, clearance: float | None, edge_clearance: float | None) -> PlannerSettings:
+    """`settings` with a robust plan's margins (issue 12), None keeping the setting as it is:
+    `clearance` m that every non-foot link keeps from the terrain in a planned move
+    (`PlannerSettings.clearance_m`), `edge_clearance` m that a foothold keeps from a box's rim
+    (the `on_edge` screen's `LookaheadSettings.edge_clearance`; needs the screens)."""
+    if clearance is not None:
+        settings = replace(settings, clearance_m=float(clearance))
+    if edge_clearance is not None:
+        if settings.lookahead is None:
+            raise ValueError("an edge clearance needs the screened planner (lookahead settings)")
+        settings = replace(settings, lookahead=replace(settings.lookahead, edge_clearance=float(edge_clearance)))
     return settings
 
 
@@ -204,11 +227,13 @@ def run_plan(
     exhaustive: bool = False,
     gamma: float | None = None,
     fallback_width: int | None = None,
+    clearance: float | None = None,
+    edge_clearance: float | None = None,
 ) -> tuple[PlanResult, Path]:
     """Plan, write the plan directory (`out`, default `default_plan_dir`) and, with `gif`, render
     the plan's open-loop replay to that file. `on_depth` and `on_moves` as in `plan_footsteps`;
     `executor` the caller's (kept open), else `make_executor(workers)` for the search;
-    `fallback_width` as in `plan_footsteps`.
+    `fallback_width` as in `plan_footsteps`; `clearance`, `edge_clearance` as in `planner_settings`.
 
     Interrupted (KeyboardInterrupt, or SIGTERM made one by the CLI) once the search has started,
     it still writes the best plan so far, its `totals.stop_reason` "interrupted", then re-raises
@@ -221,7 +246,8 @@ def run_plan(
     # mixes two horizons in every score, so an explicit --gamma must agree with it.
     if gamma is not None and gamma != fit.gamma:
         raise ConfigError("<command line>", "--gamma", f"the value's own gamma {fit.gamma:g} ({value_path}), or no --gamma")
-    settings = planner_settings(actions, max_steps, gamma=fit.gamma, exhaustive=exhaustive)
+    settings = planner_settings(actions, max_steps, gamma=fit.gamma, exhaustive=exhaustive, clearance=clearance,
+                                edge_clearance=edge_clearance)
     out_dir = out or default_plan_dir(path)
 
     def save(result: PlanResult) -> Path:

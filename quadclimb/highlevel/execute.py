@@ -45,7 +45,7 @@ import math
 import time
 from collections import Counter
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -955,11 +955,14 @@ def run_execute(
     settings: ExecuteSettings = ExecuteSettings(),
     on_depth=None,
     on_footstep: Callable[[ClosedLoopRun], None] | None = None,
+    clearance: float | None = None,
+    edge_clearance: float | None = None,
 ) -> ExecutionResult:
     """`quadclimb execute`: read and check every input (ConfigError / ArtifactError, one line,
     before anything is simulated), then `execute`. `plan_json` must be a plan of `obstacle`'s
-    terrain file (its sha256 is checked); the replans search with the planner settings of
-    `quadclimb plan` and the value's own gamma."""
+    terrain file (its sha256 is checked); the replans search with that plan's own planner
+    settings (`plan_settings`), else with those of `quadclimb plan` with `clearance` and
+    `edge_clearance` (`commands.planner_settings`) and the value's own gamma."""
     if seed < 0:
         raise ConfigError("<command line>", "--seed", f"a non-negative integer, got {seed}")
     path = resolve_obstacle(obstacle)
@@ -968,9 +971,14 @@ def run_execute(
     params = load_params(params_path)
     fit = load_value(value_path, FEATURE_NAMES)
     plan = None
+    planner = command_planner_settings(gamma=fit.gamma, clearance=clearance, edge_clearance=edge_clearance)
     if plan_json is not None:
+        for option, given in (("--clearance", clearance), ("--edge-clearance", edge_clearance)):
+            if given is not None:
+                raise ConfigError("<command line>", option, "no value with --plan (replans search with the plan's own settings)")
         plan = load_plan(plan_json)
         check_terrain(plan, path)
+        planner = plan_settings(plan, fit.gamma)
     configs: dict[str, Any] = {"obstacle": path, "params": params_path, "value": value_path}
     if level.path is not None:
         configs["noise"] = level.path
@@ -978,5 +986,12 @@ def run_execute(
         configs["plan"] = plan_json
     prov = provenance(command=command, seed=seed, configs=configs, workers=executor.workers)
     out_dir = out or default_execution_dir(path, level.name, seed)
-    return execute(terrain, params, fit.value, level, seed, out_dir, prov, command_planner_settings(gamma=fit.gamma),
-                   settings, executor, plan, gif, on_footstep, on_depth)
+    return execute(terrain, params, fit.value, level, seed, out_dir, prov, planner, settings, executor, plan, gif,
+                   on_footstep, on_depth)
+
+
+def plan_settings(plan: LoadedPlan, gamma: float) -> PlannerSettings:
+    """The planner settings a plan was made with (its file's `settings`), searched with `gamma`
+    (the value's own): what a replan of a run following it searches with, so that a robust
+    plan's margins (`clearance_m`, the edge screen) hold in its replans too."""
+    return replace(PlannerSettings.from_dict(plan.document["settings"]), gamma=gamma)
