@@ -1,5 +1,5 @@
 # Climbs under noise (issue 12): one obstacle of every family of the paper suite, its nominal plan
-# (beam 10, the shipped artifacts) replayed open-loop and climbed closed-loop (`quadclimb execute`)
+# (beam 10 with a robust plan's margins, the shipped artifacts) replayed open-loop and climbed closed-loop (`quadclimb execute`)
 # in the noisy worlds of `mild` and `hard`, seeds 1-10; both modes of one seed meet one world.
 # `make robustness` runs it: quadclimb bench-suite --suite configs/suites/robustness.yaml
 # Finished runs are kept (resumable across sittings); results in results/robustness/.
@@ -14,10 +14,14 @@ obstacles:
   - {family: four_heights, heights_cm: [[1.5, 3, 4.5]]}   # the shipped four_heights layout
 methods:
   - {name: beam10, planner: beam, width: 10, fallback_width: 30}   # width 30 only where 10 dead-ends
+  # Robust plans (issue 12): legs and body kept 5 mm from the terrain in every planned move, and
+  # footholds 12 mm from a box's rim (the foot's 8 mm radius plus mild's 3 mm box error, and 1 to
+  # spare); the closed loop's replans search with the same margins (the plan file's settings).
+  - {name: robust10, planner: beam, width: 10, fallback_width: 30, clearance_m: 0.005, edge_clearance_m: 0.012}
 replay_noise_seeds: 0   # the noisy open-loop replays are the robustness runs' open_loop mode
 gifs: false
 robustness:
-  method: beam10
+  method: robust10
   noise: [mild, hard]
   seeds: 10
   modes: [open_loop, closed_loop]
