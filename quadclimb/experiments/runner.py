@@ -180,10 +180,11 @@ class SuiteRun:
 
     def settings_for(self, method: MethodSpec) -> PlannerSettings:
         """The planner settings of `method`'s cells: the suite run's, with the method's margins."""
-        if method.edge_clearance_m is not None and self.settings.lookahead is None:
+        try:
+            return with_margins(self.settings, method.clearance_m, method.edge_clearance_m)
+        except ValueError:  # an edge clearance is a screen: not with the exhaustive planner
             index = [m.name for m in self.suite.methods].index(method.name)
-            raise ConfigError(self.suite.path, f"methods[{index}].edge_clearance_m", "the screened planner (not --no-screen)")
-        return with_margins(self.settings, method.clearance_m, method.edge_clearance_m)
+            raise ConfigError(self.suite.path, f"methods[{index}].edge_clearance_m", "the screened planner (not --no-screen)") from None
 
     def _same_settings(self, recorded: Any, method: MethodSpec) -> bool:
         """Planner settings recorded before a field was added (so at its default) are today's."""

@@ -70,9 +70,10 @@ def planner_settings(
         settings = replace(settings, max_steps=max_steps)
     if gamma is not None:
         settings = replace(settings, gamma=gamma)
-    if edge_clearance is not None and exhaustive:
-        raise ConfigError("<command line>", "--edge-clearance", "the screened planner (it is a screen), not with --no-screen")
-    return with_margins(settings, clearance, edge_clearance)
+    try:
+        return with_margins(settings, clearance, edge_clearance)
+    except ValueError:
+        raise ConfigError("<command line>", "--edge-clearance", "the screened planner (it is a screen), not with --no-screen") from None
 
 
 def with_margins(settings: PlannerSettings, clearance: float | None, edge_clearance: float | None) -> PlannerSettings:

@@ -971,8 +971,9 @@ def run_execute(
     params = load_params(params_path)
     fit = load_value(value_path, FEATURE_NAMES)
     plan = None
-    planner = command_planner_settings(gamma=fit.gamma, clearance=clearance, edge_clearance=edge_clearance)
-    if plan_json is not None:
+    if plan_json is None:
+        planner = command_planner_settings(gamma=fit.gamma, clearance=clearance, edge_clearance=edge_clearance)
+    else:
         for option, given in (("--clearance", clearance), ("--edge-clearance", edge_clearance)):
             if given is not None:
                 raise ConfigError("<command line>", option, "no value with --plan (replans search with the plan's own settings)")
