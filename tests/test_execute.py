@@ -300,3 +300,39 @@ def test_a_gif_draws_the_footholds_and_changes_nothing_else(course, tmp_path: Pa
     pictured = run_course(course, tmp_path / "pictured", "mild", 5, gif=gif)
     assert gif.is_file() and gif.read_bytes()[:6] in (b"GIF87a", b"GIF89a")
     assert without_wall_times(plain.record) == without_wall_times(pictured.record)
+
+
+def test_when_no_placement_of_the_foot_whose_turn_it_is_works_the_next_foot_goes(course, tmp_path: Path, monkeypatch):
+    """`other_feet_when_stuck`: a replan whose every placement of the next foot fails searches
+    again from the same state with the next foot of the crawl order, and the crawl goes on from
+    that foot; without it the replan is stuck (no simulated failure to fall back on here)."""
+    from quadclimb.highlevel.search import Node
+    from quadclimb.robot import CRAWL_ORDER
+
+    real_search = ex.beam_search
+    stuck_foot = CRAWL_ORDER[0]
+
+    def search_with_a_stuck_foot(root, *args, **kwargs):
+        if root.next_foot != stuck_foot:
+            return real_search(root, *args, **kwargs)
+        result = real_search(root, *args, **{**kwargs, "max_depth": 1, "on_depth": None})
+        # every placement of that foot failed, and none was simulated to fall back on
+        nothing = Node(root, 0, 0.0, (), (), 0.0)
+        return replace(result, success=False, best=nothing, failures=())
+
+    monkeypatch.setattr(ex, "beam_search", search_with_a_stuck_foot)
+    feet = {}
+    for other_feet in (False, True):
+        settings = replace(SMALL, other_feet_when_stuck=other_feet)
+        run = ex.ClosedLoopRun(course["terrain"], course["params"], course["value"], load_noise_level("none"), 0,
+                               course["settings"], settings, SerialExecutor(), tmp_path / str(other_feet),
+                               provenance(command="test"))
+        try:
+            found = run.replan("plan_exhausted", run.estimate_now())
+            feet[other_feet] = (found, [s.action.foot for s in run.queue], run.steps_reached)
+        finally:
+            run.close()
+    assert feet[False] == (False, [], 0)
+    found, queued, steps_reached = feet[True]
+    assert found and steps_reached == 1
+    assert queued[: 3] == [CRAWL_ORDER[k % 4] for k in range(1, 4)][: len(queued[:3])]

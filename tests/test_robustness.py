@@ -188,3 +188,19 @@ def test_a_run_recorded_before_an_execute_setting_existed_is_kept(tmp_path: Path
     changed = {"seed": 1, "execute_settings": {**older, "replan_width": 7}}
     path.write_text(json.dumps({"success": True, "inputs": changed}))
     assert rb.load_run(path, current) == (None, "execute_settings changed")
+
+
+def test_a_run_recorded_before_the_frame_correction_is_stale(tmp_path: Path):
+    # frame_gain and other_feet_when_stuck change the runs: a record without them ran with
+    # neither (`ExecuteSettings.BEFORE_FIELDS_EXISTED`) and must be run again.
+    from dataclasses import asdict
+
+    current = {"seed": 1, "execute_settings": json.loads(json.dumps(asdict(rb.EXECUTE_SETTINGS)))}
+    assert current["execute_settings"]["frame_gain"] > 0 and current["execute_settings"]["other_feet_when_stuck"]
+    older = {k: v for k, v in current["execute_settings"].items() if k not in ("frame_gain", "other_feet_when_stuck")}
+    path = tmp_path / "run.json"
+    path.write_text(json.dumps({"success": True, "inputs": {"seed": 1, "execute_settings": older}}))
+    assert rb.load_run(path, current) == (None, "execute_settings changed")
+    # Written with today's values, the same record is kept.
+    path.write_text(json.dumps({"success": True, "inputs": current}))
+    assert rb.load_run(path, current)[0] is not None

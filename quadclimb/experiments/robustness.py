@@ -163,11 +163,12 @@ def load_run(path: Path, inputs: dict[str, Any]) -> tuple[dict[str, Any] | None,
 
 
 def _same_settings(key: str, recorded: Any, current: Any) -> bool:
-    """Execute settings recorded before a field was added (with its default) are today's."""
+    """Execute settings recorded before a field was added are read as the loop ran then
+    (`ExecuteSettings.from_record`), so a new field whose value changes the runs stales them."""
     if key != "execute_settings" or not isinstance(recorded, dict) or not isinstance(current, dict):
         return False
     try:
-        return ExecuteSettings(**recorded) == ExecuteSettings(**current)
+        return ExecuteSettings.from_record(recorded) == ExecuteSettings(**current)
     except TypeError:  # a field today's settings do not have
         return False
 

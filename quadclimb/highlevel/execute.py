@@ -47,9 +47,10 @@ from collections import Counter
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from quadclimb.artifacts import (
     atomic_save_npz,
@@ -140,6 +141,18 @@ class ExecuteSettings:
             readings of each rest. Measured on step4cm at `mild` (seeds 2-4, one nominal plan):
             0 climbed 2 of 3, 0.5 none of 2, 1 none of 3: the correction before a move shifts
             the believed feet by a few mm at once, and the move after it slipped within 0.2 s.
+        frame_gain: the leg odometry's frame correction (`LegOdometry`): every control step the
+            whole estimate, body and planted feet together as one rigid body, moves this
+            fraction of the way toward the pose the absolute sensors read, and the support feet
+            the controller holds move with it. 0 is the odometry alone between rests. The
+            odometry cannot see a support foot slip, so without it its frame wandered a few mm
+            from the world's per footstep and feet landed a median 10.6 mm (p90 22) from their
+            targets on the 2.6 cm step at `mild`; with 0.03 (about 33 control steps, 0.55 s, of
+            readings averaged) 5.2 mm over the robustness suite's runs (docs/execution_format.md).
+        other_feet_when_stuck: when a replan finds no placement of the foot whose turn it is
+            that succeeds in the planner's world, search again from the same state with the
+            next feet of the crawl order (up to three), and go on from the one that moves;
+            only when none does is the stuck foot's least-failed placement tried.
         settle_control_steps: consecutive control steps a foot must touch within the goal
             tolerance for its move to be reached (`MoveLimits.settle_control_steps`). More
             keeps the targets building after touchdown: 5 made 3 of 4 first moves of step4cm
@@ -173,12 +186,23 @@ class ExecuteSettings:
     touchdown_depth_m: float | None = None
     touchdown_slack_m: float | None = None
     absolute_weight: float = 0.0
+    frame_gain: float = 0.03
+    other_feet_when_stuck: bool = True
+    # What a record written before a field existed ran with (`from_record`).
+    BEFORE_FIELDS_EXISTED: ClassVar[dict[str, Any]] = {"frame_gain": 0.0, "other_feet_when_stuck": False}
     settle_control_steps: int = 1
     slip_tolerance_m: float = 0.015
     max_moves: int = 40
     frame_every: int = 8
     restart_contacts: bool = False
     replay_targets: bool = False
+
+    @classmethod
+    def from_record(cls, recorded: dict[str, Any]) -> ExecuteSettings:
+        """The settings an execution record (or a robustness cell) wrote, `asdict` of them. A
+        field added since takes the value that means what the loop did before it existed, not
+        today's default. Raises TypeError on a field today's settings do not have."""
+        return cls(**{**cls.BEFORE_FIELDS_EXISTED, **recorded})
 
     def __post_init__(self) -> None:
         for name in ("plan_width", "replan_width", "replan_horizon", "max_moves", "frame_every", "settle_control_steps"):
@@ -189,11 +213,13 @@ class ExecuteSettings:
                 raise ValueError(f"{name} must be >= 0, got {getattr(self, name)!r}")
         if not 0.0 <= self.absolute_weight <= 1.0:
             raise ValueError(f"absolute_weight must be in [0, 1], got {self.absolute_weight!r}")
+        if not 0.0 <= self.frame_gain <= 1.0:
+            raise ValueError(f"frame_gain must be in [0, 1], got {self.frame_gain!r}")
 
 
 class LegOdometry:
-    """The robot's state estimator: leg odometry anchored on the planted feet, corrected before
-    each move by the absolute sensors' readings of the move before.
+    """The robot's state estimator: leg odometry anchored on the planted feet, its frame pulled
+    toward the absolute sensors' readings (a complementary filter).
 
     Every call takes one reading of the sensors (`scenarios.estimate_state`: body position and
     orientation from the camera array and IMU, joints from the encoders) and keeps its joints;
@@ -205,10 +231,16 @@ class LegOdometry:
     potential chased their scatter until a support foot slipped; an exponential filter of them
     lagged, and its lag alone made moves slip at `none` (docs/execution_format.md).
 
-    Feet creep a few mm per move and slip, which the odometry cannot see, so each call also
-    records where the reading puts the feet against where the odometry has them; before each
-    move (`start_move`) the anchors move `absolute_weight` of the way toward the mean of those
-    offsets over the move before (a hundred readings or so: their scatter averages out). While
+    Feet creep a few mm per move and slip, which the odometry cannot see: its frame wanders from
+    the world's, and a foot it moves lands that far from its target. So every call moves the
+    whole estimate, body and planted feet as one rigid body, `frame_gain` of the way toward the
+    body pose the reading gives (`last_shift` is that move, for the support feet the controller
+    holds): the posture the controller sees, support feet against body, is untouched, so it
+    has nothing to push against, while where the robot stands follows the readings' average
+    (the 2 mm scatter of one reading falls to about 0.3 mm at 0.03). Moving each anchor on its
+    own toward its own reading's foot instead (`absolute_weight`, before each move, of the
+    mean offset over the move before) bends that posture by a few mm at once, and the moves
+    after it slipped (measured: see `ExecuteSettings`). While
     the robot rests (at the start, after a failed move, before the verdict) `replant` puts the
     estimate and the anchors where the mean of the rest's readings says. With perfect sensors
     (every sigma 0, as at `none`) the estimate is the reading itself.
@@ -221,9 +253,13 @@ class LegOdometry:
     """
 
     def __init__(self, level: NoiseLevel, rng: np.random.Generator, kin: Kinematics, absolute_weight: float,
-                 iterations: int = 2):
+                 iterations: int = 2, frame_gain: float = 0.0):
         self.level, self.rng, self.kin = level, rng, kin
         self.absolute_weight, self.iterations = float(absolute_weight), int(iterations)
+        self.frame_gain = float(frame_gain)
+        # The rigid shift the last call gave the estimate (`frame_gain`), for the controller's
+        # held support feet; None while there is none.
+        self.last_shift: Callable[[np.ndarray], np.ndarray] | None = None
         self.state: np.ndarray | None = None  # (18,) the last estimate
         self.anchors: np.ndarray | None = None  # (4, 3) m, where the planted feet are believed to be
         self.support = [0, 1, 2, 3]
@@ -239,6 +275,7 @@ class LegOdometry:
         self.state = np.mean(np.asarray(readings, dtype=float).reshape(-1, 18), axis=0)
         self.anchors = self.kin.foot_positions(self.state)
         self._offset_sum[:], self._offsets = 0.0, 0
+        self.last_shift = None
 
     def start_move(self, support: list[int]) -> None:
         """Before a move of the foot not in `support`: every foot where the odometry has it now,
@@ -250,6 +287,24 @@ class LegOdometry:
             self.anchors = self.anchors + self.absolute_weight * self._offset_sum / self._offsets
         self._offset_sum[:], self._offsets = 0.0, 0
         self.support = list(support)
+
+    def _move_frame(self, error: np.ndarray) -> Callable[[np.ndarray], np.ndarray]:
+        """Move the estimated body by `error` (6,): a position (m) and a rotation vector (rad),
+        world frame. The joints stay, so every foot moves with the body as one rigid body and
+        the controller sees the same posture, only placed where the readings say. Returns that
+        rigid move for other world points (the anchors, the controller's held support feet)."""
+        rotation = Rotation.from_rotvec(error[3:])
+        orientation = rotation * Rotation.from_euler("xyz", self.state[3:6])
+        body = self.state[:3].copy()
+        self.state = self.state.copy()
+        self.state[:3] = body + error[:3]
+        self.state[3:6] = orientation.as_euler("xyz")
+
+        def shift(points: np.ndarray) -> np.ndarray:
+            """World points (n, 3) moved with the estimated body."""
+            return rotation.apply(np.asarray(points, dtype=float) - body) + body + error[:3]
+
+        return shift
 
     def __call__(self, measured: np.ndarray) -> np.ndarray:
         """The estimate (18,) after one more reading of the true Ω `measured`."""
@@ -268,7 +323,14 @@ class LegOdometry:
         self.state = omega
         self._offset_sum += self.kin.foot_positions(reading) - self.kin.foot_positions(omega)
         self._offsets += 1
-        return omega.copy()
+        if self.frame_gain:
+            # The frame correction: the whole estimate, body and planted feet as one rigid
+            # body, `frame_gain` of the way toward this reading's body pose.
+            turn = Rotation.from_euler("xyz", reading[3:6]) * Rotation.from_euler("xyz", omega[3:6]).inv()
+            self.last_shift = self._move_frame(self.frame_gain * np.concatenate([reading[:3] - omega[:3],
+                                                                                 turn.as_rotvec()]))
+            self.anchors = self.last_shift(self.anchors)
+        return self.state.copy()
 
 
 @dataclass(frozen=True)
@@ -401,7 +463,8 @@ class ClosedLoopRun:
         self.start = self.world.compact_state()
         self.kin = get_kinematics(self.world.robot)
         self.servo_rng = self.noise.servo_rng()
-        self.estimator = LegOdometry(level, self.noise.estimate_rng(), self.kin, settings.absolute_weight)
+        self.estimator = LegOdometry(level, self.noise.estimate_rng(), self.kin, settings.absolute_weight,
+                                     frame_gain=settings.frame_gain)
         # The robot has stood still while it settled: the sensors' readings of that time, as
         # many as the rest after a failed move takes.
         at_rest = self.world.omega()
@@ -488,30 +551,45 @@ class ClosedLoopRun:
                 return np.zeros(0)
             return np.asarray(self.value(np.stack([mdp.features(s) for s in states])), dtype=float)
 
-        deepest: list = []  # the best open node of the deepest beam the search kept
+        def search(start: PlanState):
+            deepest: list = []  # the best open node of the deepest beam the search kept
 
-        def keep_deepest(depth, beam, best) -> None:
-            if beam:
-                deepest[:] = [beam[0]]
+            def keep_deepest(depth, beam, best) -> None:
+                if beam:
+                    deepest[:] = [beam[0]]
 
-        try:
-            result = beam_search(root, expander, score, self.settings.replan_width, max_depth=self.settings.replan_horizon,
-                                 gamma=self.planner_settings.gamma, on_depth=keep_deepest)
-        except SearchInterrupted:
-            raise KeyboardInterrupt from None
-        # A receding horizon commits to the best path it searched to its end: the search's own
-        # best partial plan may be the root itself, whose V̂ can outscore every child after a few
-        # moves' time costs (measured on flat after a failed move), which would leave the robot
-        # standing still.
-        best = result.best if result.success or not deepest else deepest[0]
+            try:
+                result = beam_search(start, expander, score, self.settings.replan_width,
+                                     max_depth=self.settings.replan_horizon, gamma=self.planner_settings.gamma,
+                                     on_depth=keep_deepest)
+            except SearchInterrupted:
+                raise KeyboardInterrupt from None
+            # A receding horizon commits to the best path it searched to its end: the search's own
+            # best partial plan may be the root itself, whose V̂ can outscore every child after a few
+            # moves' time costs (measured on flat after a failed move), which would leave the robot
+            # standing still.
+            best = result.best if result.success or not deepest else deepest[0]
+            return result, nominal_steps_of_result(best.transitions, "replan")
+
+        result, steps = search(root)
+        failures = result.failures  # the least-failed move is the stuck foot's own
+        skipped = 0
+        # When no placement of the foot whose turn it is works, the next feet of the crawl order
+        # are tried in its place (`other_feet_when_stuck`), before a least-failed move.
+        for skip in range(1, 4 if self.settings.other_feet_when_stuck else 1):
+            if steps:
+                break
+            result, steps = search(replace(root, steps=root.steps + skip))
+            skipped = skip
         wall = time.perf_counter() - started
         self.planning_wall_s += wall
         self.moves_simulated += expander.moves
         self.replans[reason.split(":")[0]] += 1
         self.pending_replan = (reason, wall, expander.moves, settled_m)
-        steps = nominal_steps_of_result(best.transitions, "replan")
-        if not steps:
-            steps = self.least_failed(result.failures)
+        if steps:
+            self.steps_reached += skipped
+        else:
+            steps = self.least_failed(failures)
         self.adopt(steps, result.success)
         return bool(steps)
 
@@ -569,6 +647,10 @@ class ClosedLoopRun:
         index = len(self.footsteps)
         while move.status is None:
             move._advance(move.policy_delta())  # within the servo speed, as in `move_foot`
+            shift = self.estimator.last_shift
+            if shift is not None and move.status is None:
+                # The estimate moved as one rigid body: the support feet the controller holds move with it.
+                move.controller.support_start = shift(move.controller.support_start)
             if self.gif is not None and move.steps % self.settings.frame_every == 0:
                 self.frames.append(world.render(400, 300))
         self.intended = move.targets.copy()
