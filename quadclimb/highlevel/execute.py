@@ -321,8 +321,9 @@ class LegOdometry:
             base_jacobian = jac[self.support][:, :, :6].reshape(-1, 6)
             omega[:6] -= np.linalg.lstsq(base_jacobian, residual, rcond=None)[0]
         self.state = omega
-        self._offset_sum += self.kin.foot_positions(reading) - self.kin.foot_positions(omega)
-        self._offsets += 1
+        if self.absolute_weight:  # the offsets only serve `start_move`'s per-foot correction
+            self._offset_sum += self.kin.foot_positions(reading) - self.kin.foot_positions(omega)
+            self._offsets += 1
         if self.frame_gain:
             # The frame correction: the whole estimate, body and planted feet as one rigid
             # body, `frame_gain` of the way toward this reading's body pose.
