@@ -569,6 +569,9 @@ def execute_command(
     beam_width: BeamWidthOption = ExecuteSettings.plan_width,
     replan_width: Annotated[int, typer.Option(help="Beam width of a replan.", min=1)] = ExecuteSettings.replan_width,
     replan_horizon: Annotated[int, typer.Option(help="Footsteps a replan searches ahead.", min=1)] = ExecuteSettings.replan_horizon,
+    replan_fallback_width: Annotated[
+        int, typer.Option(help="A replan's wider beam, searched again when its first beam dies after a footstep (0: none).", min=0)
+    ] = ExecuteSettings.replan_fallback_width or 0,
     replay_targets: Annotated[
         bool,
         typer.Option("--replay-targets/--controller-moves",
@@ -596,7 +599,7 @@ def execute_command(
     done are kept). Replans search with the planner settings of the plan followed (--plan's
     file's, else those --clearance and --edge-clearance give the nominal plan)."""
     settings = ExecuteSettings(plan_width=beam_width, replan_width=replan_width, replan_horizon=replan_horizon,
-                               replay_targets=replay_targets)
+                               replan_fallback_width=replan_fallback_width or None, replay_targets=replay_targets)
     with interruptible("no execution record written (the run had not started)"), bad_input_exits():
         with progress_bars(quiet) as bars, _executor(ctx, workers, backend, ray_address) as executor:
             steps = bars.add("footsteps", total=settings.max_moves)

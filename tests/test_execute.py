@@ -336,3 +336,44 @@ def test_when_no_placement_of_the_foot_whose_turn_it_is_works_the_next_foot_goes
     found, queued, steps_reached = feet[True]
     assert found and steps_reached == 1
     assert queued[: 3] == [CRAWL_ORDER[k % 4] for k in range(1, 4)][: len(queued[:3])]
+
+
+def test_a_replan_whose_narrow_beam_dies_searches_again_at_the_fallback_width(course, tmp_path: Path, monkeypatch):
+    """`replan_fallback_width`: a replan whose beam empties after its first footstep searches
+    again, wider, and the record says which widths ran; a replan with no placement of the root
+    succeeding does not widen (a wider beam keeps nothing more), nor does one without the field."""
+    real_search = ex.beam_search
+    calls: list[int] = []
+    root_dead = {"flag": False}
+
+    def narrow_beams_die(root, expander, score, width, **kwargs):
+        calls.append(width)
+        if width >= 4:
+            return real_search(root, expander, score, width, **kwargs)
+        on_depth = kwargs.pop("on_depth")
+        result = real_search(root, expander, score, width, **{**kwargs, "max_depth": 1})
+        if root_dead["flag"]:  # no child of the root succeeded: nothing for the deepest beam
+            return replace(result, success=False, stop_reason="exhausted")
+        on_depth(1, [result.best], result.best)  # one footstep deep, then every child failed
+        return replace(result, success=False, stop_reason="exhausted")
+
+    monkeypatch.setattr(ex, "beam_search", narrow_beams_die)
+
+    def replan(fallback: int | None, dead_root: bool):
+        calls.clear()
+        root_dead["flag"] = dead_root
+        settings = replace(SMALL, replan_width=2, replan_fallback_width=fallback, other_feet_when_stuck=False)
+        run = ex.ClosedLoopRun(course["terrain"], course["params"], course["value"], load_noise_level("none"), 0,
+                               course["settings"], settings, SerialExecutor(), tmp_path / f"{fallback}_{dead_root}",
+                               provenance(command="test"))
+        try:
+            run.replan("plan_exhausted", run.estimate_now())
+            return list(calls), run.pending_replan.widths, len(run.queue)
+        finally:
+            run.close()
+
+    calls_made, recorded, queued = replan(6, dead_root=False)
+    assert calls_made == [2, 6] and recorded == [2, 6]
+    assert queued == SMALL.replan_horizon  # the wide beam's plan, to the horizon, not the one-deep one
+    assert replan(None, dead_root=False)[:2] == ([2], [2])
+    assert replan(6, dead_root=True)[:2] == ([2], [2])

@@ -190,14 +190,17 @@ def test_a_run_recorded_before_an_execute_setting_existed_is_kept(tmp_path: Path
     assert rb.load_run(path, current) == (None, "execute_settings changed")
 
 
-def test_a_run_recorded_before_the_frame_correction_is_stale(tmp_path: Path):
-    # frame_gain and other_feet_when_stuck change the runs: a record without them ran with
-    # neither (`ExecuteSettings.BEFORE_FIELDS_EXISTED`) and must be run again.
+@pytest.mark.parametrize("added", [("frame_gain", "other_feet_when_stuck"), ("replan_fallback_width",)])
+def test_a_run_recorded_before_a_loop_setting_existed_is_stale(tmp_path: Path, added):
+    # frame_gain and other_feet_when_stuck (session 9), replan_fallback_width (session 10) change
+    # the runs: a record without them ran as the loop did before them
+    # (`ExecuteSettings.BEFORE_FIELDS_EXISTED`) and must be run again.
     from dataclasses import asdict
 
     current = {"seed": 1, "execute_settings": json.loads(json.dumps(asdict(rb.EXECUTE_SETTINGS)))}
-    assert current["execute_settings"]["frame_gain"] > 0 and current["execute_settings"]["other_feet_when_stuck"]
-    older = {k: v for k, v in current["execute_settings"].items() if k not in ("frame_gain", "other_feet_when_stuck")}
+    for name in added:
+        assert current["execute_settings"][name] != rb.EXECUTE_SETTINGS.BEFORE_FIELDS_EXISTED[name]
+    older = {k: v for k, v in current["execute_settings"].items() if k not in added}
     path = tmp_path / "run.json"
     path.write_text(json.dumps({"success": True, "inputs": {"seed": 1, "execute_settings": older}}))
     assert rb.load_run(path, current) == (None, "execute_settings changed")

@@ -111,8 +111,16 @@ class ExecuteSettings:
         plan_width: beam width of the nominal plan made before the run when none is given
             (`quadclimb plan`'s default, 10).
         plan_fallback_width: that plan's second, wider beam when the first dead-ends
-            (`plan_footsteps`; `quadclimb plan`'s default; None: none). Replans never widen.
+            (`plan_footsteps`; `quadclimb plan`'s default; None: none). Replans widen by
+            `replan_fallback_width`.
         replan_width: beam width of a replan. 3 keeps a replan at a few seconds on 2 workers.
+        replan_fallback_width: a replan's second, wider beam (None or <= replan_width: none),
+            searched from the same root when the first beam dies after its first footstep (every
+            child of its last beam failed before the horizon); the placements the first search
+            simulated are not simulated again. Without it most replans at `hard` dead-ended within
+            one to three footsteps, and the robot walked those short plans into the next dead end
+            (runs out of moves). Measured on the robustness suite's robust plans at `hard`, seeds
+            1-5: 10 of 40 climbed with 10, 2 of 40 without (docs/execution_format.md).
         replan_horizon: footsteps a replan searches ahead (its `max_depth`); 4 is one crawl
             cycle. A replan that does not reach the goal within it is followed to its end and
             replanned again (`plan_exhausted`).
@@ -188,8 +196,10 @@ class ExecuteSettings:
     absolute_weight: float = 0.0
     frame_gain: float = 0.03
     other_feet_when_stuck: bool = True
+    replan_fallback_width: int | None = 10
     # What a record written before a field existed ran with (`from_record`).
-    BEFORE_FIELDS_EXISTED: ClassVar[dict[str, Any]] = {"frame_gain": 0.0, "other_feet_when_stuck": False}
+    BEFORE_FIELDS_EXISTED: ClassVar[dict[str, Any]] = {"frame_gain": 0.0, "other_feet_when_stuck": False,
+                                                       "replan_fallback_width": None}
     settle_control_steps: int = 1
     slip_tolerance_m: float = 0.015
     max_moves: int = 40
@@ -211,6 +221,8 @@ class ExecuteSettings:
         for name in ("drift_tolerance_m", "rest_s", "recovery_rest_s", "slip_tolerance_m"):
             if not getattr(self, name) >= 0.0:
                 raise ValueError(f"{name} must be >= 0, got {getattr(self, name)!r}")
+        if self.replan_fallback_width is not None and int(self.replan_fallback_width) < 0:
+            raise ValueError(f"replan_fallback_width must be >= 0 or None, got {self.replan_fallback_width!r}")
         if not 0.0 <= self.absolute_weight <= 1.0:
             raise ValueError(f"absolute_weight must be in [0, 1], got {self.absolute_weight!r}")
         if not 0.0 <= self.frame_gain <= 1.0:
@@ -345,6 +357,22 @@ class PlannedStep:
     feet: np.ndarray | None
     source: str  # "plan" (the nominal plan) or "replan"
     targets: np.ndarray | None = None  # (N, 12) rad: the servo targets the planner's move sent
+
+
+@dataclass(frozen=True)
+class ReplanRecord:
+    """What one replan did, written with the footstep it chose: why it ran, its wall time (s),
+    the moves it simulated, how far settling the estimate's copy in the planner's world moved a
+    foot (m), the beam widths of the search that chose the footstep (the fallback's when the
+    first beam died), and how many feet of the crawl order it passed over because no placement
+    of theirs succeeded (`other_feet_when_stuck`)."""
+
+    reason: str
+    wall_s: float
+    moves_simulated: int
+    root_settled_m: float
+    widths: list[int]
+    feet_skipped: int
 
 
 class ExecutionInterrupted(KeyboardInterrupt):
@@ -494,8 +522,8 @@ class ClosedLoopRun:
         self.nominal_plan: str | None = None  # the plan.json followed first
         self.moves_simulated = 0
         self.replans: Counter[str] = Counter()
-        # (reason, wall s, moves simulated, m the copy's feet settled) of a replan, for the next footstep
-        self.pending_replan: tuple[str, float, int, float] | None = None
+        # What the last replan did, for the record of the footstep it chose (`record_footstep`).
+        self.pending_replan: ReplanRecord | None = None
         self.stop_reason = "running"
         self.outcome: dict[str, Any] = {"success": False, "failure_kind": None, "reasons": []}
         self.frames: list[np.ndarray] = []
@@ -559,38 +587,51 @@ class ClosedLoopRun:
                 if beam:
                     deepest[:] = [beam[0]]
 
-            try:
-                result = beam_search(start, expander, score, self.settings.replan_width,
-                                     max_depth=self.settings.replan_horizon, gamma=self.planner_settings.gamma,
-                                     on_depth=keep_deepest)
-            except SearchInterrupted:
-                raise KeyboardInterrupt from None
+            widths = [self.settings.replan_width]
+            if self.settings.replan_fallback_width and self.settings.replan_fallback_width > widths[0]:
+                widths.append(self.settings.replan_fallback_width)
+            searched: list[int] = []
+            for width in widths:
+                searched.append(width)
+                deepest.clear()
+                try:
+                    result = beam_search(start, expander, score, width,
+                                         max_depth=self.settings.replan_horizon, gamma=self.planner_settings.gamma,
+                                         on_depth=keep_deepest)
+                except SearchInterrupted:
+                    raise KeyboardInterrupt from None
+                # Widen only a search whose beam died after its first footstep: with no child of
+                # the root succeeding a wider beam has nothing more to keep (every placement of
+                # the root is simulated at any width), and the expander's cache makes the moves
+                # the narrow search simulated free the second time.
+                if result.success or result.stop_reason != "exhausted" or not deepest:
+                    break
             # A receding horizon commits to the best path it searched to its end: the search's own
             # best partial plan may be the root itself, whose V̂ can outscore every child after a few
             # moves' time costs (measured on flat after a failed move), which would leave the robot
             # standing still.
             best = result.best if result.success or not deepest else deepest[0]
-            return result, nominal_steps_of_result(best.transitions, "replan")
+            return result, nominal_steps_of_result(best.transitions, "replan"), searched
 
-        result, steps = search(root)
-        failures = result.failures  # the least-failed move is the stuck foot's own
+        result, steps, widths = search(root)
+        failures, first_widths = result.failures, widths  # the least-failed move is the stuck foot's own
         skipped = 0
         # When no placement of the foot whose turn it is works, the next feet of the crawl order
         # are tried in its place (`other_feet_when_stuck`), before a least-failed move.
         for skip in range(1, 4 if self.settings.other_feet_when_stuck else 1):
             if steps:
                 break
-            result, steps = search(replace(root, steps=root.steps + skip))
+            result, steps, widths = search(replace(root, steps=root.steps + skip))
             skipped = skip
         wall = time.perf_counter() - started
         self.planning_wall_s += wall
         self.moves_simulated += expander.moves
         self.replans[reason.split(":")[0]] += 1
-        self.pending_replan = (reason, wall, expander.moves, settled_m)
         if steps:
             self.steps_reached += skipped
         else:
-            steps = self.least_failed(failures)
+            steps, skipped, widths = self.least_failed(failures), 0, first_widths
+        self.pending_replan = ReplanRecord(reason, wall, expander.moves, settled_m, widths, skipped)
         self.adopt(steps, result.success)
         return bool(steps)
 
@@ -776,8 +817,7 @@ class ClosedLoopRun:
     # -- the record ---------------------------------------------------------------------------
     def record_footstep(self, step: PlannedStep, outcome: MoveOutcome, rows: tuple[int, int], estimate: np.ndarray,
                         drift: float | None) -> None:
-        reason, wall, moves, settled_m = self.pending_replan or (None, 0.0, 0, None)
-        self.pending_replan = None
+        replan, self.pending_replan = self.pending_replan, None
         true = self.world.omega()
         true_foot = self.kin.foot_positions(true)[step.action.foot]
         self.footsteps.append({
@@ -786,11 +826,13 @@ class ClosedLoopRun:
             "offset": list(step.action.offset),
             "target": list(step.action.target),
             "source": step.source,
-            "replanned": reason is not None,
-            "replan_reason": reason,
-            "planning_wall_s": round(wall, 3),
-            "moves_simulated": moves,
-            "replan_root_settled_m": settled_m,
+            "replanned": replan is not None,
+            "replan_reason": replan and replan.reason,
+            "planning_wall_s": round(replan.wall_s, 3) if replan else 0.0,
+            "moves_simulated": replan.moves_simulated if replan else 0,
+            "replan_root_settled_m": replan and replan.root_settled_m,
+            "replan_widths": list(replan.widths) if replan else None,
+            "replan_feet_skipped": replan.feet_skipped if replan else None,
             "status": outcome.status,
             "duration_s": outcome.duration,
             "final_foot_error_m": float(np.linalg.norm(true_foot - np.array(step.action.target))),
