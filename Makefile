@@ -118,7 +118,7 @@ reproduce: $(STAMP)  ## the paper's experiments: suites paper, ablations, baseli
 
 # Issue 12: each family's nominal plan open-loop and closed-loop under mild and hard noise, seeds
 # 1-10. Finished runs are kept: an interrupted run continues with the same command.
-robustness: $(STAMP)  ## climbs under noise, open vs closed loop -> results/robustness/ (~30 min on 2 cores)
+robustness: $(STAMP)  ## climbs under noise, open vs closed loop -> results/robustness/ (~1 h on 2 cores when every closed-loop run is stale)
 	$(QC) bench-suite --suite configs/suites/robustness.yaml --workers 2
 
 reproduce-exhaustive: $(STAMP)  ## the paper suite with the exhaustive planner (--no-screen) -> results/paper_exhaustive/ (make bench compares moves with results/paper)
