@@ -72,7 +72,7 @@ from quadclimb.highlevel.plan_io import (
     world_setting_arrays,
     write_plan,
 )
-from quadclimb.highlevel.planner import DEFAULT_FALLBACK_WIDTH, BeamExpander, plan_footsteps
+from quadclimb.highlevel.planner import DEFAULT_FALLBACK_WIDTH, BeamExpander, plan_footsteps, widths_to_search
 from quadclimb.highlevel.search import SearchInterrupted, beam_search
 from quadclimb.highlevel.value import load_value
 from quadclimb.kinematics import Kinematics, get_kinematics, stance_ik
@@ -587,11 +587,8 @@ class ClosedLoopRun:
                 if beam:
                     deepest[:] = [beam[0]]
 
-            widths = [self.settings.replan_width]
-            if self.settings.replan_fallback_width and self.settings.replan_fallback_width > widths[0]:
-                widths.append(self.settings.replan_fallback_width)
             searched: list[int] = []
-            for width in widths:
+            for width in widths_to_search(self.settings.replan_width, self.settings.replan_fallback_width):
                 searched.append(width)
                 deepest.clear()
                 try:
@@ -827,10 +824,10 @@ class ClosedLoopRun:
             "target": list(step.action.target),
             "source": step.source,
             "replanned": replan is not None,
-            "replan_reason": replan and replan.reason,
+            "replan_reason": replan.reason if replan else None,
             "planning_wall_s": round(replan.wall_s, 3) if replan else 0.0,
             "moves_simulated": replan.moves_simulated if replan else 0,
-            "replan_root_settled_m": replan and replan.root_settled_m,
+            "replan_root_settled_m": replan.root_settled_m if replan else None,
             "replan_widths": list(replan.widths) if replan else None,
             "replan_feet_skipped": replan.feet_skipped if replan else None,
             "status": outcome.status,

@@ -266,6 +266,12 @@ class PlanInterrupted(KeyboardInterrupt):
         self.result = result
 
 
+def widths_to_search(width: int, fallback_width: int | None) -> list[int]:
+    """The beam widths a search runs in turn: `width`, then `fallback_width` when it is wider
+    (None or not wider: none). The caller searches again only after a dead end."""
+    return [width, fallback_width] if fallback_width is not None and fallback_width > width else [width]
+
+
 def plan_footsteps(
     terrain: TerrainConfig,
     params: ControllerParams,
@@ -307,7 +313,7 @@ def plan_footsteps(
         expand = expander.lazy(value) if lazy else expander
         beam = 1 if greedy else width
 
-        widths = [beam] if greedy or fallback_width is None or fallback_width <= width else [width, fallback_width]
+        widths = [beam] if greedy else widths_to_search(width, fallback_width)
         searched: list[int] = []
 
         def plan_result(search: SearchResult, wall: float) -> PlanResult:
