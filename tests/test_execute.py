@@ -305,12 +305,19 @@ def test_a_gif_draws_the_footholds_and_changes_nothing_else(course, tmp_path: Pa
 def test_when_no_placement_of_the_foot_whose_turn_it_is_works_the_next_foot_goes(course, tmp_path: Path, monkeypatch):
     """`other_feet_when_stuck`: a replan whose every placement of the next foot fails searches
     again from the same state with the next foot of the crawl order, and the crawl goes on from
-    that foot; without it the replan is stuck (no simulated failure to fall back on here)."""
-    from quadclimb.highlevel.search import Node
+    that foot; without it the replan is stuck (no simulated failure to fall back on here). The
+    record of the replan says how the stuck foot's placements failed."""
+    from quadclimb.highlevel.mdp import StepRecord
+    from quadclimb.highlevel.search import Node, Transition
     from quadclimb.robot import CRAWL_ORDER
 
     real_search = ex.beam_search
     stuck_foot = CRAWL_ORDER[0]
+
+    def screened_out(root, kind: str) -> Node:
+        record = StepRecord(kind, 0.0, {}, None)  # never simulated: nothing to fall back on
+        t = Transition(None, -100.0, root, terminal=True, success=False, info={"record": record})
+        return Node(root, 1, -100.0, (None,), (t,), -100.0)
 
     def search_with_a_stuck_foot(root, *args, **kwargs):
         if root.next_foot != stuck_foot:
@@ -318,10 +325,11 @@ def test_when_no_placement_of_the_foot_whose_turn_it_is_works_the_next_foot_goes
         result = real_search(root, *args, **{**kwargs, "max_depth": 1, "on_depth": None})
         # every placement of that foot failed, and none was simulated to fall back on
         nothing = Node(root, 0, 0.0, (), (), 0.0)
-        return replace(result, success=False, best=nothing, failures=())
+        failed = tuple(screened_out(root, kind) for kind in ("unsupported", "on_edge", "unsupported"))
+        return replace(result, success=False, best=nothing, failures=failed)
 
     monkeypatch.setattr(ex, "beam_search", search_with_a_stuck_foot)
-    feet = {}
+    feet, why = {}, {}
     for other_feet in (False, True):
         settings = replace(SMALL, other_feet_when_stuck=other_feet)
         run = ex.ClosedLoopRun(course["terrain"], course["params"], course["value"], load_noise_level("none"), 0,
@@ -330,11 +338,13 @@ def test_when_no_placement_of_the_foot_whose_turn_it_is_works_the_next_foot_goes
         try:
             found = run.replan("plan_exhausted", run.estimate_now())
             feet[other_feet] = (found, [s.action.foot for s in run.queue], run.steps_reached)
+            why[other_feet] = run.pending_replan.root_failures
         finally:
             run.close()
     assert feet[False] == (False, [], 0)
     found, queued, steps_reached = feet[True]
     assert found and steps_reached == 1
+    assert why[False] == why[True] == {"on_edge": 1, "unsupported": 2}
     assert queued[: 3] == [CRAWL_ORDER[k % 4] for k in range(1, 4)][: len(queued[:3])]
 
 

@@ -364,8 +364,10 @@ class ReplanRecord:
     """What one replan did, written with the footstep it chose: why it ran, its wall time (s),
     the moves it simulated, how far settling the estimate's copy in the planner's world moved a
     foot (m), the beam widths of the search that chose the footstep (the fallback's when the
-    first beam died), and how many feet of the crawl order it passed over because no placement
-    of theirs succeeded (`other_feet_when_stuck`)."""
+    first beam died), how many feet of the crawl order it passed over because no placement
+    of theirs succeeded (`other_feet_when_stuck`), and how the placements of the foot whose turn
+    it was failed in the planner's world ({failure kind: count}, `placement_failure_kinds`):
+    why a foot was passed over, or what the least-failed move was chosen from."""
 
     reason: str
     wall_s: float
@@ -373,6 +375,14 @@ class ReplanRecord:
     root_settled_m: float
     widths: list[int]
     feet_skipped: int
+    root_failures: dict[str, int] = field(default_factory=dict)
+
+
+def placement_failure_kinds(failures) -> dict[str, int]:
+    """{kind: count} of a search's failed placements of its root (depth 1; a screened placement
+    counts with its screen's kind, `on_edge` say), sorted by kind."""
+    kinds = Counter(n.transitions[-1].info["record"].status for n in failures if n.depth == 1)
+    return dict(sorted(kinds.items()))
 
 
 class ExecutionInterrupted(KeyboardInterrupt):
@@ -612,6 +622,7 @@ class ClosedLoopRun:
 
         result, steps, widths = search(root)
         failures, first_widths = result.failures, widths  # the least-failed move is the stuck foot's own
+        root_failures = placement_failure_kinds(failures)
         skipped = 0
         # When no placement of the foot whose turn it is works, the next feet of the crawl order
         # are tried in its place (`other_feet_when_stuck`), before a least-failed move.
@@ -628,7 +639,7 @@ class ClosedLoopRun:
             self.steps_reached += skipped
         else:
             steps, skipped, widths = self.least_failed(failures), 0, first_widths
-        self.pending_replan = ReplanRecord(reason, wall, expander.moves, settled_m, widths, skipped)
+        self.pending_replan = ReplanRecord(reason, wall, expander.moves, settled_m, widths, skipped, root_failures)
         self.adopt(steps, result.success)
         return bool(steps)
 
@@ -830,6 +841,7 @@ class ClosedLoopRun:
             "replan_root_settled_m": replan.root_settled_m if replan else None,
             "replan_widths": list(replan.widths) if replan else None,
             "replan_feet_skipped": replan.feet_skipped if replan else None,
+            "replan_root_failures": replan.root_failures if replan else None,
             "status": outcome.status,
             "duration_s": outcome.duration,
             "final_foot_error_m": float(np.linalg.norm(true_foot - np.array(step.action.target))),
