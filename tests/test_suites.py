@@ -328,3 +328,22 @@ def test_success_rates_count_cells_per_family_and_method():
     assert "| four_heights | qp_w2 | 1/2 | 50% |" in lines and "| four_heights | beta0_w2 | 0/2 | 0% |" in lines
     assert not any("beam10" in line for line in lines)
     assert success_rates(cells[-1:]) == []
+
+
+def test_a_failed_cell_names_the_commonest_failure_of_the_deepest_failed_depth():
+    """`runner.failure_kind`: the search's stop reason, then the commonest failure kind among
+    the failed moves of the deepest depth where moves failed (shallower failures do not count)."""
+    from types import SimpleNamespace
+
+    from quadclimb.experiments.runner import failure_kind
+    from quadclimb.highlevel.mdp import StepRecord
+    from quadclimb.highlevel.search import Node, Transition
+
+    def failed(depth: int, kind: str) -> Node:
+        t = Transition(None, -100.0, None, terminal=True, success=False, info={"record": StepRecord(kind, 0.0, {}, None)})
+        return Node(None, depth, -100.0, (None,) * depth, (t,) * depth, -100.0)
+
+    nodes = [failed(1, "time_limit")] * 5 + [failed(3, "support_slip"), failed(3, "stalled"), failed(3, "stalled")]
+    result = SimpleNamespace(search=SimpleNamespace(failures=nodes, stop_reason="exhausted"))
+    assert failure_kind(result) == "exhausted; at depth 3 2 of 3 failed moves: stalled"
+    assert failure_kind(SimpleNamespace(search=SimpleNamespace(failures=[], stop_reason="max_depth"))) == "max_depth"

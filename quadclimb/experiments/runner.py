@@ -38,7 +38,7 @@ from quadclimb.experiments import robustness as rb
 from quadclimb.experiments.suites import MethodSpec, ObstacleSpec, Suite, step_terrain
 from quadclimb.highlevel.commands import run_fit_value, with_margins
 from quadclimb.highlevel.features import FEATURE_NAMES
-from quadclimb.highlevel.mdp import PlannerSettings
+from quadclimb.highlevel.mdp import PlannerSettings, failure_kinds
 from quadclimb.highlevel.plan_io import check_terrain, load_plan, write_plan
 from quadclimb.highlevel.planner import plan_footsteps
 from quadclimb.highlevel.replay import render_plan_gif, replay
@@ -404,7 +404,7 @@ def failure_kind(result) -> str:
     if not failures:
         return search.stop_reason
     deepest = max(n.depth for n in failures)
-    kinds = collections.Counter(n.transitions[-1].info["record"].status for n in failures if n.depth == deepest)
+    kinds = failure_kinds(failures, deepest)
     kind, count = kinds.most_common(1)[0]
     return f"{search.stop_reason}; at depth {deepest} {count} of {sum(kinds.values())} failed moves: {kind}"
 

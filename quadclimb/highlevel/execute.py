@@ -63,7 +63,7 @@ from quadclimb.artifacts import (
 from quadclimb.config import TerrainConfig, load_terrain, resolve_obstacle
 from quadclimb.highlevel.commands import planner_settings as command_planner_settings
 from quadclimb.highlevel.features import FEATURE_NAMES
-from quadclimb.highlevel.mdp import FootAction, FootstepMDP, PlannerSettings, PlanState
+from quadclimb.highlevel.mdp import FootAction, FootstepMDP, PlannerSettings, PlanState, failure_kinds
 from quadclimb.highlevel.plan_io import (
     LoadedPlan,
     check_terrain,
@@ -366,7 +366,7 @@ class ReplanRecord:
     foot (m), the beam widths of the search that chose the footstep (the fallback's when the
     first beam died), how many feet of the crawl order it passed over because no placement
     of theirs succeeded (`other_feet_when_stuck`), and how the placements of the foot whose turn
-    it was failed in the planner's world ({failure kind: count}, `placement_failure_kinds`):
+    it was failed in the planner's world ({failure kind: count}, `mdp.failure_kinds`):
     why a foot was passed over, or what the least-failed move was chosen from."""
 
     reason: str
@@ -375,14 +375,7 @@ class ReplanRecord:
     root_settled_m: float
     widths: list[int]
     feet_skipped: int
-    root_failures: dict[str, int] = field(default_factory=dict)
-
-
-def placement_failure_kinds(failures) -> dict[str, int]:
-    """{kind: count} of a search's failed placements of its root (depth 1; a screened placement
-    counts with its screen's kind, `on_edge` say), sorted by kind."""
-    kinds = Counter(n.transitions[-1].info["record"].status for n in failures if n.depth == 1)
-    return dict(sorted(kinds.items()))
+    root_failures: dict[str, int]
 
 
 class ExecutionInterrupted(KeyboardInterrupt):
@@ -622,7 +615,7 @@ class ClosedLoopRun:
 
         result, steps, widths = search(root)
         failures, first_widths = result.failures, widths  # the least-failed move is the stuck foot's own
-        root_failures = placement_failure_kinds(failures)
+        root_failures = dict(sorted(failure_kinds(failures, depth=1).items()))
         skipped = 0
         # When no placement of the foot whose turn it is works, the next feet of the crawl order
         # are tried in its place (`other_feet_when_stuck`), before a least-failed move.

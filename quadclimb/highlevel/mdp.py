@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections import Counter
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -344,6 +345,12 @@ class FootstepMDP:
 
     def expand(self, state: PlanState, actions: list[FootAction] | None = None) -> list[Transition]:
         return [self.step(state, a) for a in (actions if actions is not None else self.actions(state))]
+
+
+def failure_kinds(failures: Sequence[Any], depth: int) -> Counter[str]:
+    """How a search's failed nodes (`SearchResult.failures`) at `depth` failed: {move failure
+    kind, or screen kind for a placement never simulated: count}."""
+    return Counter(n.transitions[-1].info["record"].status for n in failures if n.depth == depth)
 
 
 def plan_info(transition: Transition) -> dict[str, Any]:
