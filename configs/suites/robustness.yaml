@@ -15,9 +15,11 @@ obstacles:
 methods:
   - {name: beam10, planner: beam, width: 10, fallback_width: 30}   # width 30 only where 10 dead-ends
   # Robust plans (issue 12): legs and body kept 5 mm from the terrain in every planned move, and
-  # footholds 12 mm from a box's rim (the foot's 8 mm radius plus mild's 3 mm box error, and 1 to
-  # spare); the closed loop's replans search with the same margins (the plan file's settings).
-  - {name: robust10, planner: beam, width: 10, fallback_width: 30, clearance_m: 0.005, edge_clearance_m: 0.012}
+  # footholds 20 mm from a box's rim: the foot's 8 mm radius, mild's 3 mm box error, and the
+  # 5-9 mm (median-p90) a closed-loop foot lands from its target. With 12 mm a foot landing short
+  # sat on the rim, slid off it over the next moves and a rear tibia met the box (session 12).
+  # The closed loop's replans search with the same margins (the plan file's settings).
+  - {name: robust10, planner: beam, width: 10, fallback_width: 30, clearance_m: 0.005, edge_clearance_m: 0.020}
 replay_noise_seeds: 0   # the noisy open-loop replays are the robustness runs' open_loop mode
 gifs: false
 robustness:
