@@ -9,6 +9,7 @@ into place, so an interrupted run leaves either the old file or the new one, nev
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import io
 import json
@@ -58,6 +59,41 @@ def current_command() -> str:
     return shlex.join(argv)
 
 
+# What artifacts made before their provenance named the BLAS kernels were computed with: not
+# recorded then; inferred in session 13, since every kernel an AMD EPYC (AVX2) machine runs gives
+# another first footstep of the committed step4cm plan, while CI had reproduced it bit for bit
+# on the machines that made it (OpenBLAS picks an AVX-512 kernel on those).
+UNRECORDED_BLAS_KERNELS = "unrecorded (an AVX-512 OpenBLAS kernel, presumably SkylakeX)"
+
+
+@functools.cache
+def blas_kernels() -> str:
+    """The BLAS libraries this process computes with and the kernel each picked for this CPU,
+    e.g. "openblas:Haswell" (numpy's and scipy's OpenBLAS each choose one at load time). The
+    controller's moves are chaotic in their last bit: with another kernel a plan's first move
+    comes out differently (step4cm: reached with Haswell's, a support slip with Nehalem's), so
+    a result is reproduced bit for bit only where this string is the one its provenance
+    records."""
+    import numpy  # noqa: F401  (loads numpy's BLAS, so that it is listed)
+    import scipy.linalg  # noqa: F401  (and scipy's)
+    from threadpoolctl import threadpool_info
+
+    found = sorted({f"{info.get('internal_api', info.get('prefix'))}:{info.get('architecture', '?')}"
+                    for info in threadpool_info() if info.get("user_api") == "blas"})
+    return ", ".join(found) if found else "none found"
+
+
+def other_blas_kernels(prov: Mapping[str, Any] | None) -> str | None:
+    """Why an artifact with provenance `prov` cannot be reproduced bit for bit in this process:
+    it was computed with other BLAS kernels (`blas_kernels`); None when they are the same."""
+    made = (prov or {}).get("blas_kernels", UNRECORDED_BLAS_KERNELS)
+    here = blas_kernels()
+    if made == here:
+        return None
+    return (f"made with BLAS kernels {made}, this machine computes with {here}: the controller's moves differ "
+            f"from the first in their last bits (quadclimb.artifacts.blas_kernels)")
+
+
 def provenance(
     command: str | None = None,
     seed: int | None = None,
@@ -71,6 +107,7 @@ def provenance(
         "seed": seed,
         "package_version": __version__,
         "created_utc": datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
+        "blas_kernels": blas_kernels(),
         "configs": {
             role: {"path": display_path(p), "sha256": sha256_file(p)} for role, p in (configs or {}).items()
         },

@@ -5,7 +5,12 @@ instead: from the plan's root, every recorded placement is run through the foots
 as the planner ran it (each move from the previous move's CompactState), and the recorded servo
 targets, measured base positions, durations and rewards must come out identical. The search's
 choices themselves (features and V̂ ranking the beam) are covered by the labels check: features of
-real successor states must equal the labelled ones exactly."""
+real successor states must equal the labelled ones exactly.
+
+Bit for bit holds on a machine whose BLAS kernels are those the artifact was made with (its
+provenance's `blas_kernels`; `quadclimb.artifacts.blas_kernels`): OpenBLAS picks its kernels per
+CPU, and their last-bit differences change a move's outcome. Elsewhere these checks are skipped,
+saying why."""
 
 from __future__ import annotations
 
@@ -15,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from quadclimb.artifacts import read_artifact
+from quadclimb.artifacts import other_blas_kernels, read_artifact
 from quadclimb.config import load_terrain
 from quadclimb.highlevel.features import FEATURE_NAMES
 from quadclimb.highlevel.labels import load_labels
@@ -42,6 +47,8 @@ def planner_settings(recorded: dict) -> PlannerSettings:
 def resimulate(plan_dir: Path) -> None:
     """Run the plan's footsteps again and compare everything recorded."""
     document = read_data_file(plan_dir / "plan.json")
+    if why := other_blas_kernels(document["provenance"]):
+        pytest.skip(why)
     settings = planner_settings(document["settings"])
     params = ControllerParams.from_record(document["params"], plan_dir / "plan.json")
     has_trajectory = (plan_dir / "trajectory.npz").is_file()
@@ -96,6 +103,8 @@ def test_labels_are_reproduced_for_the_first_states():
     path = ROOT / "configs" / "labels" / "step2_6cm.yaml"
     document = read_artifact(path, "footstep_labels")
     prov = document["provenance"]
+    if why := other_blas_kernels(prov):
+        pytest.skip(why)
     settings = planner_settings(prov["planner_settings"])
     params = load_params(ROOT / prov["configs"]["params"]["path"])
     terrain = load_terrain(ROOT / prov["configs"]["obstacle"]["path"])

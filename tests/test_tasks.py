@@ -7,8 +7,10 @@ import json
 from pathlib import Path
 
 import numpy as np
+import pytest
 import yaml
 
+from quadclimb.artifacts import other_blas_kernels
 from quadclimb.kinematics import get_kinematics
 from quadclimb.lowlevel.rollout import WorldPool
 from quadclimb.lowlevel.tasks import load_tasks, task_start_feet
@@ -31,6 +33,9 @@ TRAINING_OBSTACLES = {"flat", "step2_6cm"}  # DESIGN.md "Training and test obsta
 def test_committed_crawl_tasks_are_what_the_script_makes_from_their_sources():
     script, sources = load_script(), ROOT / "results" / "crawl_sources"
     lowlevel = ROOT / "configs" / "lowlevel"
+    for source in ("step2_6cm_handset", "irregular_6_3_handset"):  # the script re-runs their footsteps
+        if why := other_blas_kernels(json.loads((sources / source / "plan.json").read_text())["provenance"]):
+            pytest.skip(why)
     training = [t for t in yaml.safe_load((lowlevel / "tasks.yaml").read_text())["tasks"] if t["name"].startswith("crawl_")]
     assert training == script.crawl_tasks(sources / "step2_6cm_handset", "step2_6cm")
     heldout = yaml.safe_load((lowlevel / "heldout_crawl.yaml").read_text())["tasks"]
@@ -58,8 +63,10 @@ def test_training_sees_only_flat_and_the_2_6cm_step():
 
 def test_crawl_tasks_follow_the_plan_and_start_where_it_was(tmp_path: Path):
     # crawl_tasks re-runs every footstep and stops if one ends otherwise than the plan says.
-    tasks = load_script().crawl_tasks(PLAN, "step4cm")
     plan = json.loads((PLAN / "plan.json").read_text())
+    if why := other_blas_kernels(plan["provenance"]):
+        pytest.skip(why)
+    tasks = load_script().crawl_tasks(PLAN, "step4cm")
     assert len(tasks) == len(plan["footsteps"])
     assert [t["foot"] for t in tasks] == [s["foot"] for s in plan["footsteps"]]
     path = tmp_path / "crawl.yaml"

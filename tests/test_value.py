@@ -61,6 +61,12 @@ def data() -> ValueDataset:
     return make_separable()
 
 
+# SLSQP's stopping tolerance on the objective. 1e-14 failed with "Positive directional derivative
+# for linesearch" on one of these machines (AMD EPYC, AVX2) for alpha 0.01, beta 1; 1e-12 is the
+# tightest that converges for every case there, still far below the 2e-5 the test compares at.
+FTOL = 1e-12
+
+
 def slsqp_eq10(data: ValueDataset, alpha: float, beta: float, gamma: float, scale: np.ndarray) -> tuple[np.ndarray, float]:
     """Eq. 10 solved with scipy's SLSQP on x = [θ_z, δ], written from the paper, not from the
     module: no cvxpy, no auxiliary variable, the Bellman sum over the first row of each state."""
@@ -85,7 +91,7 @@ def slsqp_eq10(data: ValueDataset, alpha: float, beta: float, gamma: float, scal
         "jac": lambda x: np.column_stack([d_mat, -np.ones(len(dr))]),
     }
     x0 = np.concatenate([THETA_TRUE * scale, [0.0]])
-    out = minimize(neg_obj, x0, jac=neg_grad, constraints=[cons], method="SLSQP", options={"ftol": 1e-14, "maxiter": 1000})
+    out = minimize(neg_obj, x0, jac=neg_grad, constraints=[cons], method="SLSQP", options={"ftol": FTOL, "maxiter": 1000})
     assert out.success, out.message
     return out.x[:n] / scale, float(out.x[n])
 

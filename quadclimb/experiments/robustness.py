@@ -44,7 +44,7 @@ from pathlib import Path
 from typing import Any
 
 from quadclimb import __version__
-from quadclimb.artifacts import atomic_write_text, provenance, sha256_file
+from quadclimb.artifacts import atomic_write_text, blas_kernels, provenance, sha256_file
 from quadclimb.config import resolve_noise_level
 from quadclimb.highlevel.execute import ExecuteSettings, execute, plan_settings
 from quadclimb.highlevel.features import FEATURE_NAMES
@@ -94,6 +94,9 @@ def run_inputs(plan_json: Path, level: str, seed: int, mode: str, params_record:
         "execute_settings": json.loads(json.dumps(asdict(EXECUTE_SETTINGS))) if mode == "closed_loop" else None,
         "params": params_record,
         "value_sha256": sha256_file(value_path) if mode == "closed_loop" else None,
+        # The closed loop runs the controller, whose moves change with the BLAS kernels in their
+        # last bits (`blas_kernels`); an open-loop replay sends recorded targets to PyBullet only.
+        "blas_kernels": blas_kernels() if mode == "closed_loop" else None,
         "package_version": __version__,
     }
 
