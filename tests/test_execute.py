@@ -17,7 +17,7 @@ import pytest
 import yaml
 from typer.testing import CliRunner
 
-from quadclimb.artifacts import atomic_save_npz, load_npz, provenance, read_artifact, sha256_file
+from quadclimb.artifacts import atomic_save_npz, load_npz, other_blas_kernels, provenance, read_artifact, sha256_file
 from quadclimb.cli import app
 from quadclimb.config import dump_terrain, load_terrain
 from quadclimb.highlevel import execute as ex
@@ -64,9 +64,10 @@ def course(tmp_path_factory) -> dict:
             "settings": settings, "plan_json": plan_json}
 
 
-def run_course(course: dict, out: Path, noise: str, seed: int, executor=None, **kwargs) -> ex.ExecutionResult:
+def run_course(course: dict, out: Path, noise: str, seed: int, executor=None, settings: ex.ExecuteSettings = SMALL,
+               **kwargs) -> ex.ExecutionResult:
     return ex.execute(course["terrain"], course["params"], course["value"], load_noise_level(noise), seed, out,
-                      provenance(command="test", seed=seed), course["settings"], SMALL, executor,
+                      provenance(command="test", seed=seed), course["settings"], settings, executor,
                       load_plan(course["plan_json"]), **kwargs)
 
 
@@ -80,19 +81,18 @@ def without_wall_times(record: dict) -> dict:
 
 
 def test_noise_none_follows_the_plans_footsteps(course, tmp_path: Path):
-    result = run_course(course, tmp_path / "run", "none", 0)
+    # At `none` the robot's world is the planner's, but the planner restarts every footstep from
+    # a saved state, which drops PyBullet's contact manifolds, and the robot's world keeps them.
+    # Restarting them as the planner does (`restart_contacts`), the footsteps are the plan's,
+    # every move reached, with no replan.
+    result = run_course(course, tmp_path / "run", "none", 0, settings=replace(SMALL, restart_contacts=True))
     plan = load_plan(course["plan_json"])
     planned = [(f["foot"], f["target"]) for f in plan.document["footsteps"]]
     done = [(f["foot"], f["target"]) for f in result.record["footsteps"]]
     assert result.success and result.failure_kind is None and result.reasons == []
-    # At `none` the robot's world is the planner's, but it runs on without the planner's
-    # restart of each footstep from a saved state (which drops the contact manifolds), so its
-    # state drifts by about a millimetre per footstep from the plan's (the open-loop replay's
-    # spread, tests/test_replay.py). On this course that never reaches the drift tolerance and
-    # every move is reached: the footsteps are the plan's, with no replan.
     assert done == planned
     assert result.record["totals"]["replans"] == 0
-    assert all(f["drift_from_plan_m"] < SMALL.drift_tolerance_m for f in result.record["footsteps"])
+    assert all(f["drift_from_plan_m"] < 1e-3 for f in result.record["footsteps"])
 
     document = read_artifact(tmp_path / "run" / "execution.json", ex.EXECUTION_KIND)
     assert document["noise"]["level"] == "none" and document["totals"]["stop_reason"] == "climbed"
@@ -113,6 +113,8 @@ def test_at_none_with_the_planners_contact_restarts_the_4cm_plan_is_made_move_fo
     with its own footsteps and control rows, move for move, without a replan (without it the run
     drifts from the first move on: README, "Closed loop under noise")."""
     plan = load_plan(Path(__file__).resolve().parents[1] / "results" / "plans" / "step4cm" / "plan.json")
+    if why := other_blas_kernels(plan.document["provenance"]):
+        pytest.skip(why)
     params = ControllerParams.from_record(plan.document["params"], plan.plan_json)
     fit = load_value(VALUE, FEATURE_NAMES)
     settings = PlannerSettings.from_dict(plan.document["settings"])
@@ -124,6 +126,21 @@ def test_at_none_with_the_planners_contact_restarts_the_4cm_plan_is_made_move_fo
     done = [(f["foot"], f["action_index"], f["control_rows"][1] - f["control_rows"][0]) for f in result.record["footsteps"]]
     rest = round(settings.rest_s / SimSettings().control_dt)  # the plan's last move includes its rest
     assert done[:-1] == planned[:-1] and done[-1][:2] == planned[-1][:2] and done[-1][2] + rest == planned[-1][2]
+
+
+def test_a_climb_made_by_the_last_move_allowed_is_a_climb(course, tmp_path: Path):
+    """Out of moves the robot is judged at rest as at the end of a plan: with `max_moves` the
+    plan's own footstep count, the course's plan made move for move (the planner's contact
+    restarts, at `none`) climbs on its last allowed move, and that is a climb. Before session
+    13 it was `max_moves`, with every part of the success rule met."""
+    footsteps = len(load_plan(course["plan_json"]).document["footsteps"])
+    settings = replace(SMALL, restart_contacts=True, max_moves=footsteps)
+    result = ex.execute(course["terrain"], course["params"], course["value"], load_noise_level("none"), 0,
+                        tmp_path / "run", provenance(command="test"), course["settings"], settings, None,
+                        load_plan(course["plan_json"]))
+    assert result.record["totals"]["footsteps"] == footsteps and result.record["totals"]["replans"] == 0
+    assert result.success and result.record["totals"]["stop_reason"] == "climbed"
+    assert result.record["rests"][-1]["reason"] == "final"
 
 
 def test_replaying_the_plans_targets_at_none_retraces_the_plan_row_for_row(tmp_path: Path):

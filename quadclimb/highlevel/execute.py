@@ -167,7 +167,8 @@ class ExecuteSettings:
             slip at `mild`, against none with the planner's 1.
         slip_tolerance_m: the safety monitor's limit on a support foot's drift in a move
             (`MoveLimits.slip_tolerance`; the planner's is 1 cm).
-        max_moves: moves attempted (reached or failed) before the run gives up.
+        max_moves: moves attempted (reached or failed) before the run gives up; then the robot
+            rests and is judged as at the end of a plan (`judge_at_rest`).
         frame_every: control steps between GIF frames (with a GIF).
         restart_contacts: drop the robot world's contact manifolds before every move, as the
             planner does when it restarts a footstep from a saved state (a simulator check, not
@@ -917,26 +918,39 @@ class ClosedLoopRun:
         self.outcome = {"success": success, "failure_kind": failure_kind, "reasons": reasons}
         self.stop_reason = stop_reason
 
+    def judge_at_rest(self, otherwise: str | None, rested: bool = False) -> list[str]:
+        """Rest on the last targets (`rest_s`, unless `rested` already), then judge DESIGN.md's
+        rule as at the end of a plan: a fall, or a climb, ends the run. Otherwise the run ends
+        with `otherwise` as its failure kind and stop reason (None: it goes on). Returns the
+        rule's reasons. Out of moves (`max_moves`) the robot is judged so too: a last footstep
+        that carried it over the goal line is a climb (two runs of the robustness suite at
+        `hard` had stopped with every part of the rule met, judged failed)."""
+        if not rested:
+            self.rest(self.settings.rest_s, "final")
+        fall = self.fallen()
+        reasons = self.verdict()
+        if fall is not None:
+            self.finish(False, f"fall:{fall}", reasons, "fall")
+        elif not reasons:
+            self.finish(True, None, [], "climbed")
+        elif otherwise is not None:
+            self.finish(False, otherwise, reasons, otherwise)
+        return reasons
+
     def run(self, on_footstep: Callable[[ClosedLoopRun], None] | None = None) -> None:
         """Follow, check and replan until a climb, a fall, or `max_moves` (module docstring)."""
         settings = self.settings
         while True:
             if not self.queue:
                 if self.queue_reaches_goal:
-                    self.rest(settings.rest_s, "final")
-                    fall = self.fallen()
-                    reasons = self.verdict()
-                    if fall is not None:
-                        self.finish(False, f"fall:{fall}", reasons, "fall")
-                        return
-                    if not reasons:
-                        self.finish(True, None, [], "climbed")
+                    reasons = self.judge_at_rest(None)
+                    if self.stop_reason != "running":
                         return
                     reason = "goal_not_reached: " + "; ".join(reasons)
                 else:
                     reason = "plan_exhausted"
                 if len(self.footsteps) >= settings.max_moves:
-                    self.finish(False, "max_moves", self.verdict(), "max_moves")
+                    self.judge_at_rest("max_moves", rested=self.queue_reaches_goal)
                     return
                 if not self.replan(reason, self.estimate_now()):
                     self.finish(False, "stuck", ["every placement of the replan failed in the planner's world"], "stuck")
@@ -962,7 +976,7 @@ class ClosedLoopRun:
                 if on_footstep is not None:
                     on_footstep(self)
                 if len(self.footsteps) >= settings.max_moves:
-                    self.finish(False, "max_moves", self.verdict(), "max_moves")
+                    self.judge_at_rest("max_moves")
                     return
                 if not self.replan(f"move_failed: {outcome.status}", estimate):
                     self.finish(False, "stuck", ["every placement of the replan failed in the planner's world"], "stuck")
@@ -975,7 +989,7 @@ class ClosedLoopRun:
             if on_footstep is not None:
                 on_footstep(self)
             if len(self.footsteps) >= settings.max_moves:
-                self.finish(False, "max_moves", self.verdict(), "max_moves")
+                self.judge_at_rest("max_moves")
                 return
             if self.queue and drift is not None and drift > settings.drift_tolerance_m:
                 if not self.replan(f"drift: {drift * 1e3:.1f} mm", estimate):
