@@ -134,10 +134,8 @@ def test_a_climb_made_by_the_last_move_allowed_is_a_climb(course, tmp_path: Path
     restarts, at `none`) climbs on its last allowed move, and that is a climb. Before session
     13 it was `max_moves`, with every part of the success rule met."""
     footsteps = len(load_plan(course["plan_json"]).document["footsteps"])
-    settings = replace(SMALL, restart_contacts=True, max_moves=footsteps)
-    result = ex.execute(course["terrain"], course["params"], course["value"], load_noise_level("none"), 0,
-                        tmp_path / "run", provenance(command="test"), course["settings"], settings, None,
-                        load_plan(course["plan_json"]))
+    result = run_course(course, tmp_path / "run", "none", 0,
+                        settings=replace(SMALL, restart_contacts=True, max_moves=footsteps))
     assert result.record["totals"]["footsteps"] == footsteps and result.record["totals"]["replans"] == 0
     assert result.success and result.record["totals"]["stop_reason"] == "climbed"
     assert result.record["rests"][-1]["reason"] == "final"
