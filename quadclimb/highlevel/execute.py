@@ -918,15 +918,14 @@ class ClosedLoopRun:
         self.outcome = {"success": success, "failure_kind": failure_kind, "reasons": reasons}
         self.stop_reason = stop_reason
 
-    def judge_at_rest(self, otherwise: str | None, rested: bool = False) -> list[str]:
-        """Rest on the last targets (`rest_s`, unless `rested` already), then judge DESIGN.md's
-        rule as at the end of a plan: a fall, or a climb, ends the run. Otherwise the run ends
-        with `otherwise` as its failure kind and stop reason (None: it goes on). Returns the
-        rule's reasons. Out of moves (`max_moves`) the robot is judged so too: a last footstep
-        that carried it over the goal line is a climb (two runs of the robustness suite at
-        `hard` had stopped with every part of the rule met, judged failed)."""
-        if not rested:
-            self.rest(self.settings.rest_s, "final")
+    def judge_at_rest(self, otherwise: str | None) -> list[str]:
+        """Rest on the last targets (`rest_s`), then judge DESIGN.md's rule as at the end of a
+        plan: a fall, or a climb, ends the run. Otherwise the run ends with `otherwise` as its
+        failure kind and stop reason (None: it goes on). Returns the rule's reasons. Out of
+        moves (`max_moves`, checked after every footstep) the robot is judged so too: a last
+        footstep that carried it over the goal line is a climb (two runs of the robustness
+        suite at `hard` had stopped with every part of the rule met, judged failed)."""
+        self.rest(self.settings.rest_s, "final")
         fall = self.fallen()
         reasons = self.verdict()
         if fall is not None:
@@ -949,9 +948,6 @@ class ClosedLoopRun:
                     reason = "goal_not_reached: " + "; ".join(reasons)
                 else:
                     reason = "plan_exhausted"
-                if len(self.footsteps) >= settings.max_moves:
-                    self.judge_at_rest("max_moves", rested=self.queue_reaches_goal)
-                    return
                 if not self.replan(reason, self.estimate_now()):
                     self.finish(False, "stuck", ["every placement of the replan failed in the planner's world"], "stuck")
                     return
