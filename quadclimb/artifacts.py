@@ -78,8 +78,12 @@ def blas_kernels() -> str:
     import scipy.linalg  # noqa: F401  (and scipy's)
     from threadpoolctl import threadpool_info
 
-    found = sorted({f"{info.get('internal_api', info.get('prefix'))}:{info.get('architecture', '?')}"
-                    for info in threadpool_info() if info.get("user_api") == "blas"})
+    blas = [info for info in threadpool_info() if info.get("user_api") == "blas"]
+    # Only numpy's and scipy's own: a solver's bundled BLAS (SCS, loaded with cvxpy, brings an
+    # OpenBLAS 0.3.15 that picks "Zen" on an AMD EPYC) computes nothing of a move, and listing it
+    # made the string depend on what the process had imported.
+    ours = [info for info in blas if any(part.startswith(("numpy", "scipy")) for part in Path(info.get("filepath", "")).parts[-3:-1])]
+    found = sorted({f"{info.get('internal_api', info.get('prefix'))}:{info.get('architecture', '?')}" for info in (ours or blas)})
     return ", ".join(found) if found else "none found"
 
 

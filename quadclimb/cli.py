@@ -40,6 +40,8 @@ from quadclimb.cli_options import (
     OptionalObstacleOption,
     OutOption,
     ParamsOption,
+    PerturbedNoiseOption,
+    PerturbedWorldsOption,
     QuietOption,
     RayAddressOption,
     SurfaceDistanceOption,
@@ -439,6 +441,8 @@ def plan(
     ] = None,
     clearance: ClearanceOption = None,
     edge_clearance: EdgeClearanceOption = None,
+    perturbed_worlds: PerturbedWorldsOption = None,
+    perturbed_noise: PerturbedNoiseOption = None,
     out: OutOption = None,
     gif: GifOption = None,
     quiet: QuietOption = False,
@@ -479,6 +483,8 @@ def plan(
                 fallback_width=fallback_width or None,
                 clearance=clearance,
                 edge_clearance=edge_clearance,
+                perturbed_worlds=perturbed_worlds,
+                perturbed_noise=perturbed_noise,
             )
     best = result.best
     verdict = "reached the goal" if result.success else f"did not reach the goal ({result.search.stop_reason})"
@@ -580,6 +586,8 @@ def execute_command(
     ] = ExecuteSettings.replay_targets,
     clearance: ClearanceOption = None,
     edge_clearance: EdgeClearanceOption = None,
+    perturbed_worlds: PerturbedWorldsOption = None,
+    perturbed_noise: PerturbedNoiseOption = None,
     workers: WorkersOption = DEFAULT_WORKERS,
     backend: BackendOption = Backend.local,
     ray_address: RayAddressOption = None,
@@ -597,7 +605,8 @@ def execute_command(
     the run with the planned footholds drawn (green: the nominal plan, orange: a replan). Exit 1
     when the robot does not climb (a fall, with its kind), 130 when interrupted (the footsteps
     done are kept). Replans search with the planner settings of the plan followed (--plan's
-    file's, else those --clearance and --edge-clearance give the nominal plan)."""
+    file's, else those --clearance, --edge-clearance and --perturbed-worlds give the nominal
+    plan)."""
     settings = ExecuteSettings(plan_width=beam_width, replan_width=replan_width, replan_horizon=replan_horizon,
                                replan_fallback_width=replan_fallback_width or None, replay_targets=replay_targets)
     with interruptible("no execution record written (the run had not started)"), bad_input_exits():
@@ -617,6 +626,8 @@ def execute_command(
                 settings=settings,
                 clearance=clearance,
                 edge_clearance=edge_clearance,
+                perturbed_worlds=perturbed_worlds,
+                perturbed_noise=perturbed_noise,
                 on_depth=lambda depth, beam, best: steps.note(plan=f"nominal plan depth {depth}"),
                 on_footstep=lambda run: steps.update(completed=len(run.footsteps)),
             )

@@ -121,6 +121,19 @@ EdgeClearanceOption = Annotated[
                  help="m that a foothold must keep from a box's rim (closer placements are screened out; default 0.0005). "
                  "A robust plan's margin for boxes a few mm from where the terrain file has them."),
 ]
+PerturbedWorldsOption = Annotated[
+    Optional[int],
+    typer.Option("--perturbed-worlds", min=0, max=10,
+                 help="Perturbed copies of the planner's world every planned move must also succeed in (default 0: one "
+                 "noise-free simulation judges a move). A robust plan's margin for a world whose friction, masses and "
+                 "servos are not the model's."),
+]
+PerturbedNoiseOption = Annotated[
+    Optional[str],
+    typer.Option("--perturbed-noise",
+                 help="Noise level (a name or file) whose friction, mass, torque-cap and servo-noise draws make the "
+                 "perturbed worlds (default mild)."),
+]
 QuietOption = Annotated[
     bool,
     typer.Option("--quiet", "-q", help="No progress bar on stderr (there is none when stderr is not a terminal)."),

@@ -292,3 +292,17 @@ def test_config_mismatches_names_changed_configs(tmp_path: Path) -> None:
     assert config_mismatches(document, {"obstacle": OBSTACLES_DIR / "step6cm.yaml"}) == ["obstacle"]
     shutil.copy(STEP4, terrain)
     assert config_mismatches(document, {"obstacle": terrain, "robot": tasks}) == ["robot"]
+
+
+def test_blas_kernels_name_numpy_and_scipy_only_whatever_else_is_loaded():
+    # SCS (loaded with cvxpy) brings its own OpenBLAS, which picks other kernels than numpy's on
+    # some CPUs (Zen against Haswell on an AMD EPYC); it computes nothing of a move, and the
+    # string must not depend on what a process imported before it asked.
+    import subprocess
+    import sys
+
+    def kernels(first: str) -> str:
+        script = f"{first}; from quadclimb.artifacts import blas_kernels; print(blas_kernels())"
+        return subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True).stdout.strip()
+
+    assert kernels("import numpy") == kernels("import cvxpy, scs") != ""

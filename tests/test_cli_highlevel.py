@@ -348,3 +348,14 @@ def test_plan_searches_with_the_values_own_gamma(tmp_path: Path):
     assert recorded["clearance_m"] == 0.005 and recorded["lookahead"]["edge_clearance"] == 0.012
     screenless = runner.invoke(app, [*base, "--no-screen", "--edge-clearance", "0.012", "-o", str(tmp_path / "t")])
     assert screenless.exit_code == 2 and "--edge-clearance" in screenless.stderr and not (tmp_path / "t").exists()
+    checked = runner.invoke(app, [*base, "--perturbed-worlds", "2", "--perturbed-noise", "hard", "-o", str(tmp_path / "u")])
+    assert checked.exit_code == 1, checked.output
+    document = json.loads((tmp_path / "u" / "plan.json").read_text())
+    # One footstep never reaches the goal, so the search ran again without the perturbed worlds:
+    # the plan's settings are that search's, its totals say what was asked.
+    assert document["settings"]["perturbed_worlds"] == 0 and document["settings"]["perturbed_noise"] == "hard"
+    assert document["totals"]["perturbed_fallback_from"] == 2
+    assert document["totals"]["perturbed_moves"] > 0  # the reached moves of the first search ran again in the copies
+    unknown = runner.invoke(app, [*base, "--perturbed-worlds", "2", "--perturbed-noise", "nosuch", "-o", str(tmp_path / "v")])
+    assert unknown.exit_code == 2 and "nosuch" in unknown.stderr and not (tmp_path / "v").exists()
+    assert len(unknown.stderr.strip().splitlines()) == 1

@@ -273,3 +273,88 @@ def test_a_move_reaching_the_goal_line_rests_on_its_last_targets_before_it_is_ju
     assert not np.array_equal(b.joint_positions[-1], a.joint_positions[-1])  # and the robot settles meanwhile
     assert rested.reward == moved.reward  # resting costs no reward
     assert rested.state.sim_time == pytest.approx(moved.state.sim_time + 0.5)
+
+
+def _noise_file(tmp_path: Path, name: str, **changes) -> Path:
+    """configs/noise/mild.yaml with some keys changed, as a file of its own."""
+    import yaml
+
+    document = yaml.safe_load((Path(__file__).parents[1] / "configs" / "noise" / "mild.yaml").read_text())
+    document.update(name=name, **changes)
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(document))
+    return path
+
+
+def test_a_move_must_also_succeed_in_the_perturbed_worlds(tmp_path: Path, step_mdp):
+    # The first move onto the step, reached in the planner's world, is run again in two copies
+    # of it: in copies at `none` it is reached there too and the transition is the plain one;
+    # on feet with a twentieth of their friction it slips there, and the transition fails with
+    # the failure penalty and the perturbed world's kind.
+    terrain = load_terrain(resolve_obstacle("step2_6cm"))
+    root = step_mdp.root()
+    action = step_mdp.actions(root)[9]
+    plain = step_mdp.step(root, action)
+    assert plain.info["record"].status == "reached" and plain.info["record"].perturbed_moves == 0
+    calm = FootstepMDP(terrain, PARAMS, dataclasses.replace(PlannerSettings(), perturbed_worlds=2, perturbed_noise="none"))
+    icy = FootstepMDP(terrain, PARAMS, dataclasses.replace(
+        PlannerSettings(), perturbed_worlds=2, perturbed_noise=str(_noise_file(tmp_path, "icy", friction_scale=[0.05, 0.05]))))
+    try:
+        checked = calm.step(calm.root(), action)
+        assert _same_transition(plain, checked)
+        record = checked.info["record"]
+        assert record.perturbed_moves == 2 and record.simulated_s == pytest.approx(3 * record.duration)
+        failed = icy.step(icy.root(), action)
+        record = failed.info["record"]
+        assert record.status.startswith("perturbed_") and record.status != "perturbed_reached"
+        assert failed.terminal and not failed.success
+        assert record.reward_parts["failure"] == -PlannerSettings().failure_penalty
+        assert record.perturbed_moves == 1  # the first world that fails decides
+        # The planner's own world is untouched by the copies: the state after is the plain move's.
+        assert np.array_equal(failed.state.omega, plain.state.omega)
+    finally:
+        calm.close()
+        icy.close()
+
+
+def test_perturbed_verdicts_do_not_depend_on_how_the_moves_are_run():
+    # With servo noise in the copies, each (state, placement) draws its own fixed stream: moves
+    # run one by one, again, or sharing their centering phase get the same verdicts.
+    settings = dataclasses.replace(PlannerSettings(), perturbed_worlds=2, perturbed_noise="hard")
+    mdp = FootstepMDP(load_terrain(resolve_obstacle("step4cm")), PARAMS, settings)
+    try:
+        root = mdp.root()
+        actions = mdp.actions(root)[::3]
+        single = [mdp.step(root, a) for a in actions]
+        shared = mdp.step_many(root, list(reversed(actions)))[::-1]
+        again = [mdp.step(root, a) for a in actions]
+        for a, b, c in zip(single, shared, again):
+            assert _same_transition(a, b) and _same_transition(a, c)
+            assert a.info["record"].perturbed_moves == b.info["record"].perturbed_moves
+        statuses = {t.info["record"].status for t in single}
+        assert "reached" in statuses and any(s.startswith("perturbed_") for s in statuses)  # both verdicts met
+    finally:
+        mdp.close()
+
+
+def test_perturbed_worlds_must_not_be_negative_and_old_plans_had_none():
+    with pytest.raises(ValueError, match="perturbed_worlds"):
+        PlannerSettings(perturbed_worlds=-1)
+    recorded = {k: v for k, v in dataclasses.asdict(PlannerSettings()).items() if not k.startswith("perturbed_")}
+    assert PlannerSettings.from_dict(recorded).perturbed_worlds == 0
+
+
+def test_a_plan_with_no_move_surviving_the_perturbed_worlds_is_searched_again_without(tmp_path: Path):
+    # On feet with a twentieth of their friction the search with the perturbed worlds finds no
+    # plan, and the plan is the plain search's, its counts over both searches and the fallback
+    # recorded.
+    cfg = load_terrain(resolve_obstacle("flat"))
+    base = planner_settings(9, max_steps=2)
+    plain = plan_footsteps(cfg, PARAMS, progress_heuristic, SerialExecutor(), width=2, settings=base)
+    icy = str(_noise_file(tmp_path, "icy", friction_scale=[0.05, 0.05]))
+    fell_back = plan_footsteps(cfg, PARAMS, progress_heuristic, SerialExecutor(), width=2,
+                               settings=dataclasses.replace(base, perturbed_worlds=2, perturbed_noise=icy))
+    assert [a.index for a in fell_back.best.path] == [a.index for a in plain.best.path] and fell_back.best.g == plain.best.g
+    assert fell_back.perturbed_fallback_from == 2 and fell_back.settings.perturbed_worlds == 0
+    assert fell_back.moves_simulated >= 9 + plain.moves_simulated  # the first search's first depth at least, then the plain one
+    assert fell_back.perturbed_moves > 0 and any(k.startswith("perturbed_") for k in fell_back.move_outcomes)

@@ -148,6 +148,9 @@ def test_a_killed_run_keeps_its_finished_cells(tmp_path: Path):
         (("width: 2}", "width: 2, clearance_m: -0.001}"), "methods[1].clearance_m"),
         (("width: 2}", "width: 2, edge_clearance_m: 0.5}"), "methods[1].edge_clearance_m"),
         (("width: 2}", "width: 2, clearance_m: five}"), "methods[1].clearance_m"),
+        (("width: 2}", "width: 2, perturbed_worlds: -1}"), "methods[1].perturbed_worlds"),
+        (("width: 2}", "width: 2, perturbed_worlds: 1.5}"), "methods[1].perturbed_worlds"),
+        (("width: 2}", "width: 2, perturbed_noise: nosuch}"), "methods[1].perturbed_noise"),
     ],
 )
 def test_bad_suite_files_exit_2_with_one_line(tmp_path: Path, change, key):
@@ -289,17 +292,20 @@ def test_planner_settings_recorded_before_a_field_existed_keep_their_cells(tmp_p
 
 
 def test_a_methods_margins_are_its_cells_planner_settings_and_only_its_own(tmp_path: Path):
-    # A robust method plans with its clearance and edge screen; the suite's other methods keep
+    # A robust method plans with its clearance, edge screen and perturbed worlds; the suite's other methods keep
     # the default planner, and their finished cells stay valid when the robust method is added.
     run = finished_tiny(tmp_path)
     suite = tmp_path / "robust.yaml"
     suite.write_text(TINY.replace("width: 2}", "width: 2}\n  - {name: robust, planner: beam, width: 2, clearance_m: 0.005, "
-                                  "edge_clearance_m: 0.012}"))
+                                  "edge_clearance_m: 0.012, perturbed_worlds: 2, perturbed_noise: hard}"))
     robust = SuiteRun(load_suite(suite), run.out, SerialExecutor())
     settings = robust.settings_for(robust.suite.method("robust"))
     assert settings.clearance_m == 0.005 and settings.lookahead.edge_clearance == 0.012
+    assert settings.perturbed_worlds == 2 and settings.perturbed_noise == "hard"
+    assert run.settings.perturbed_worlds == 0  # the other methods' plans are judged by one simulation
     assert robust.settings_for(robust.suite.method("beam2")) == run.settings
     assert robust.inputs("step4cm", "robust")["planner_settings"]["clearance_m"] == 0.005
+    assert robust.inputs("step4cm", "robust")["planner_settings"]["perturbed_worlds"] == 2
     assert robust.load_cell("step4cm", "beam2") is not None and robust.load_cell("step4cm", "robust") is None
     exhaustive = SuiteRun(load_suite(suite), run.out, SerialExecutor(), exhaustive=True)
     with pytest.raises(ConfigError, match="edge_clearance_m"):
@@ -347,3 +353,4 @@ def test_a_failed_cell_names_the_commonest_failure_of_the_deepest_failed_depth()
     result = SimpleNamespace(search=SimpleNamespace(failures=nodes, stop_reason="exhausted"))
     assert failure_kind(result) == "exhausted; at depth 3 2 of 3 failed moves: stalled"
     assert failure_kind(SimpleNamespace(search=SimpleNamespace(failures=[], stop_reason="max_depth"))) == "max_depth"
+

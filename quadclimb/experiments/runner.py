@@ -181,7 +181,8 @@ class SuiteRun:
     def settings_for(self, method: MethodSpec) -> PlannerSettings:
         """The planner settings of `method`'s cells: the suite run's, with the method's margins."""
         try:
-            return with_margins(self.settings, method.clearance_m, method.edge_clearance_m)
+            return with_margins(self.settings, method.clearance_m, method.edge_clearance_m, method.perturbed_worlds,
+                                method.perturbed_noise)
         except ValueError:  # an edge clearance is a screen: not with the exhaustive planner
             index = [m.name for m in self.suite.methods].index(method.name)
             raise ConfigError(self.suite.path, f"methods[{index}].edge_clearance_m", "the screened planner (not --no-screen)") from None
@@ -326,6 +327,9 @@ class SuiteRun:
                             jobs.append((len(runs) - 1, rb.RunJob(obstacle, done[(obstacle, method)]["family"], level, seed, mode,
                                                                   str(plan_json), str(self.params_path), str(value_path),
                                                                   str(path), inputs)))
+        # A level's runs before the next level's (the order changes no record): a sitting that is
+        # interrupted leaves whole levels done, which the tables can be read by.
+        jobs.sort(key=lambda job: list(spec.noise).index(job[1].level))
         for why, count in stale.items():
             self.say(f"robustness: {count} runs stale ({why})")
         self.say(f"robustness: {len(runs) - len(jobs)} of {len(runs)} runs kept, running {len(jobs)} ...")
@@ -418,7 +422,7 @@ def describe(cell: dict[str, Any]) -> str:
 
 def _method_dict(method: MethodSpec) -> dict[str, Any]:
     plain = json.loads(json.dumps(asdict(method)))
-    for later in ("fallback_width", "clearance_m", "edge_clearance_m"):
+    for later in ("fallback_width", "clearance_m", "edge_clearance_m", "perturbed_worlds", "perturbed_noise"):
         if plain[later] is None:
             del plain[later]  # as cells recorded methods before the option existed
     return plain

@@ -97,6 +97,8 @@ class MethodSpec:
     fallback_width: int | None = None  # beam: search again this wide when `width` dead-ends
     clearance_m: float | None = None  # beam, greedy: a robust plan's margins (`commands.with_margins`);
     edge_clearance_m: float | None = None  # None: the planner's defaults
+    perturbed_worlds: int | None = None  # beam, greedy: moves must also succeed in perturbed worlds
+    perturbed_noise: str | None = None  # drawn from this noise level (`PlannerSettings.perturbed_worlds`)
     budget_factor: float = 10.0  # rrt: wall budget = factor x the reference cell's planning time
     budget_of: str | None = None  # rrt: the method whose cell on the same obstacle is the reference
     budget_s: float | None = None  # rrt: or a fixed budget
@@ -282,7 +284,7 @@ def _obstacles(entry: Any, index: int, file: Path) -> list[ObstacleSpec]:
 def _method(entry: Any, index: int, file: Path) -> MethodSpec:
     key = f"methods[{index}]"
     entry = check_mapping(entry, file, key, {"name", "planner", "width", "fallback_width", "value", "budget", "clearance_m",
-                                             "edge_clearance_m"})
+                                             "edge_clearance_m", "perturbed_worlds", "perturbed_noise"})
     name = entry.get("name")
     if not isinstance(name, str) or not name or "/" in name:
         raise ConfigError(file, f"{key}.name", f"a method name (no '/'), got {name!r}")
@@ -308,6 +310,22 @@ def _method(entry: Any, index: int, file: Path) -> MethodSpec:
             if planner == "rrt":
                 raise ConfigError(file, f"{key}.{margin}", "no value with planner rrt (a margin of the beam and greedy planners)")
             margins[margin] = check_number(entry[margin], file, f"{key}.{margin}", 0.0, 0.05)
+    if planner == "rrt" and ({"perturbed_worlds", "perturbed_noise"} & set(entry)):
+        raise ConfigError(file, f"{key}.perturbed_worlds", "no value with planner rrt (a margin of the beam and greedy planners)")
+    if "perturbed_worlds" in entry:
+        worlds = entry["perturbed_worlds"]
+        if isinstance(worlds, bool) or not isinstance(worlds, int) or not 0 <= worlds <= 10:
+            raise ConfigError(file, f"{key}.perturbed_worlds", f"an integer from 0 to 10, got {worlds!r}")
+        margins["perturbed_worlds"] = worlds
+    if "perturbed_noise" in entry:
+        noise = entry["perturbed_noise"]
+        if not isinstance(noise, str) or not noise:
+            raise ConfigError(file, f"{key}.perturbed_noise", f"a noise level name or file, got {noise!r}")
+        try:
+            resolve_noise_level(noise)  # a name or file that exists (read in full when a plan is made)
+        except ConfigError as error:
+            raise ConfigError(file, f"{key}.perturbed_noise", error.expected) from None
+        margins["perturbed_noise"] = noise
     spec = MethodSpec(name, planner, width if planner == "beam" else 1, value, fallback_width=fallback, **margins)
     if planner == "rrt":
         budget = check_mapping(entry.get("budget", {}), file, f"{key}.budget", {"factor", "of", "seconds"})

@@ -37,6 +37,7 @@ from quadclimb.highlevel.value import (
 from quadclimb.lowlevel.params import ControllerParams, load_params
 from quadclimb.parallel import Executor, make_executor
 from quadclimb.resources import configs_dir, data_root
+from quadclimb.scenarios import load_noise_level
 from quadclimb.schema import ConfigError
 from quadclimb.sim import SimSettings
 
@@ -56,11 +57,14 @@ def planner_settings(
     exhaustive: bool = False,
     clearance: float | None = None,
     edge_clearance: float | None = None,
+    perturbed_worlds: int | None = None,
+    perturbed_noise: str | None = None,
 ) -> PlannerSettings:
     """The planner's settings from the command line's options; `exhaustive` (`--no-screen`):
     no screens, no lazy expansion, no early ends: every placement simulated to its end.
     `clearance` (m, `--clearance`) and `edge_clearance` (m, `--edge-clearance`, a screen, so not
-    with `exhaustive`): see `with_margins`."""
+    with `exhaustive`), `perturbed_worlds` and `perturbed_noise` (`--perturbed-worlds`,
+    `--perturbed-noise`): see `with_margins`."""
     if actions not in ACTION_GRIDS:
         raise ConfigError("<command line>", "--actions", f"one of {sorted(ACTION_GRIDS)} placements")
     dx, dy = ACTION_GRIDS[actions]
@@ -71,16 +75,25 @@ def planner_settings(
     if gamma is not None:
         settings = replace(settings, gamma=gamma)
     try:
-        return with_margins(settings, clearance, edge_clearance)
+        return with_margins(settings, clearance, edge_clearance, perturbed_worlds, perturbed_noise)
     except ValueError:
         raise ConfigError("<command line>", "--edge-clearance", "the screened planner (it is a screen), not with --no-screen") from None
 
 
-def with_margins(settings: PlannerSettings, clearance: float | None, edge_clearance: float | None) -> PlannerSettings:
+def with_margins(settings: PlannerSettings, clearance: float | None, edge_clearance: float | None,
+                 perturbed_worlds: int | None = None, perturbed_noise: str | None = None) -> PlannerSettings:
     """`settings` with a robust plan's margins (issue 12), None keeping the setting as it is:
     `clearance` m that every non-foot link keeps from the terrain in a planned move
     (`PlannerSettings.clearance_m`), `edge_clearance` m that a foothold keeps from a box's rim
-    (the `on_edge` screen's `LookaheadSettings.edge_clearance`; needs the screens)."""
+    (the `on_edge` screen's `LookaheadSettings.edge_clearance`; needs the screens), and the
+    perturbed copies of the world every move must also succeed in (`perturbed_worlds`, drawn from
+    the noise level `perturbed_noise`, a name or file, read here so that a bad one is one
+    ConfigError before anything is simulated)."""
+    if perturbed_noise is not None:
+        load_noise_level(perturbed_noise)
+        settings = replace(settings, perturbed_noise=str(perturbed_noise))
+    if perturbed_worlds is not None:
+        settings = replace(settings, perturbed_worlds=int(perturbed_worlds))
     if clearance is not None:
         settings = replace(settings, clearance_m=float(clearance))
     if edge_clearance is not None:
@@ -230,11 +243,14 @@ def run_plan(
     fallback_width: int | None = None,
     clearance: float | None = None,
     edge_clearance: float | None = None,
+    perturbed_worlds: int | None = None,
+    perturbed_noise: str | None = None,
 ) -> tuple[PlanResult, Path]:
     """Plan, write the plan directory (`out`, default `default_plan_dir`) and, with `gif`, render
     the plan's open-loop replay to that file. `on_depth` and `on_moves` as in `plan_footsteps`;
     `executor` the caller's (kept open), else `make_executor(workers)` for the search;
-    `fallback_width` as in `plan_footsteps`; `clearance`, `edge_clearance` as in `planner_settings`.
+    `fallback_width` as in `plan_footsteps`; `clearance`, `edge_clearance`, `perturbed_worlds`,
+    `perturbed_noise` as in `planner_settings`.
 
     Interrupted (KeyboardInterrupt, or SIGTERM made one by the CLI) once the search has started,
     it still writes the best plan so far, its `totals.stop_reason` "interrupted", then re-raises
@@ -248,7 +264,8 @@ def run_plan(
     if gamma is not None and gamma != fit.gamma:
         raise ConfigError("<command line>", "--gamma", f"the value's own gamma {fit.gamma:g} ({value_path}), or no --gamma")
     settings = planner_settings(actions, max_steps, gamma=fit.gamma, exhaustive=exhaustive, clearance=clearance,
-                                edge_clearance=edge_clearance)
+                                edge_clearance=edge_clearance, perturbed_worlds=perturbed_worlds,
+                                perturbed_noise=perturbed_noise)
     out_dir = out or default_plan_dir(path)
 
     def save(result: PlanResult) -> Path:

@@ -121,6 +121,13 @@ class ExecuteSettings:
             one to three footsteps, and the robot walked those short plans into the next dead end
             (runs out of moves). Measured on the robustness suite's robust plans at `hard`, seeds
             1-5: 10 of 40 climbed with 10, 2 of 40 without (docs/execution_format.md).
+        replan_perturbed_worlds: the perturbed copies of the planner's world a replan's moves
+            must also succeed in (`PlannerSettings.perturbed_worlds`; None: as many as the plan
+            followed asked for). 0: a nominal plan made with them is followed, its replans judge
+            each move by one noise-free simulation. Measured on the robustness suite's four
+            heights at `mild` (the plan made with 3 worlds of `mild`), the four seeds whose runs
+            replanned most (2, 4, 8, 10): 3 of 4 climbed with 0, 2 of 4 with the plan's 3, and
+            the runs took 43-91 s against 148-229 s.
         replan_horizon: footsteps a replan searches ahead (its `max_depth`); 4 is one crawl
             cycle. A replan that does not reach the goal within it is followed to its end and
             replanned again (`plan_exhausted`).
@@ -198,6 +205,7 @@ class ExecuteSettings:
     frame_gain: float = 0.03
     other_feet_when_stuck: bool = True
     replan_fallback_width: int | None = 10
+    replan_perturbed_worlds: int | None = 0
     # What a record written before a field existed ran with (`from_record`).
     BEFORE_FIELDS_EXISTED: ClassVar[dict[str, Any]] = {"frame_gain": 0.0, "other_feet_when_stuck": False,
                                                        "replan_fallback_width": None}
@@ -222,6 +230,8 @@ class ExecuteSettings:
         for name in ("drift_tolerance_m", "rest_s", "recovery_rest_s", "slip_tolerance_m"):
             if not getattr(self, name) >= 0.0:
                 raise ValueError(f"{name} must be >= 0, got {getattr(self, name)!r}")
+        if self.replan_perturbed_worlds is not None and int(self.replan_perturbed_worlds) < 0:
+            raise ValueError(f"replan_perturbed_worlds must be >= 0 or None, got {self.replan_perturbed_worlds!r}")
         if self.replan_fallback_width is not None and int(self.replan_fallback_width) < 0:
             raise ValueError(f"replan_fallback_width must be >= 0 or None, got {self.replan_fallback_width!r}")
         if not 0.0 <= self.absolute_weight <= 1.0:
@@ -505,7 +515,10 @@ class ClosedLoopRun:
         self.estimator.replant(np.array(readings))
         # The planner's own world: replans start from copies of the estimated state placed here,
         # and the controller's model of the terrain is this world's (the file's boxes).
-        self.mdp = FootstepMDP(terrain, params, planner_settings)
+        replan_worlds = settings.replan_perturbed_worlds
+        self.replan_settings = (planner_settings if replan_worlds is None
+                                else replace(planner_settings, perturbed_worlds=int(replan_worlds)))
+        self.mdp = FootstepMDP(terrain, params, self.replan_settings)
         height_error = level.max_height_offset_m
         self.touchdown_depth = height_error if settings.touchdown_depth_m is None else settings.touchdown_depth_m
         slack = 2.0 * height_error if settings.touchdown_slack_m is None else settings.touchdown_slack_m
@@ -1094,12 +1107,15 @@ def run_execute(
     on_footstep: Callable[[ClosedLoopRun], None] | None = None,
     clearance: float | None = None,
     edge_clearance: float | None = None,
+    perturbed_worlds: int | None = None,
+    perturbed_noise: str | None = None,
 ) -> ExecutionResult:
     """`quadclimb execute`: read and check every input (ConfigError / ArtifactError, one line,
     before anything is simulated), then `execute`. `plan_json` must be a plan of `obstacle`'s
     terrain file (its sha256 is checked); the replans search with that plan's own planner
-    settings (`plan_settings`), else with those of `quadclimb plan` with `clearance` and
-    `edge_clearance` (`commands.planner_settings`) and the value's own gamma."""
+    settings (`plan_settings`), else with those of `quadclimb plan` with `clearance`,
+    `edge_clearance`, `perturbed_worlds` and `perturbed_noise` (`commands.planner_settings`)
+    and the value's own gamma."""
     if seed < 0:
         raise ConfigError("<command line>", "--seed", f"a non-negative integer, got {seed}")
     path = resolve_obstacle(obstacle)
@@ -1109,9 +1125,11 @@ def run_execute(
     fit = load_value(value_path, FEATURE_NAMES)
     plan = None
     if plan_json is None:
-        planner = command_planner_settings(gamma=fit.gamma, clearance=clearance, edge_clearance=edge_clearance)
+        planner = command_planner_settings(gamma=fit.gamma, clearance=clearance, edge_clearance=edge_clearance,
+                                           perturbed_worlds=perturbed_worlds, perturbed_noise=perturbed_noise)
     else:
-        for option, given in (("--clearance", clearance), ("--edge-clearance", edge_clearance)):
+        for option, given in (("--clearance", clearance), ("--edge-clearance", edge_clearance),
+                              ("--perturbed-worlds", perturbed_worlds), ("--perturbed-noise", perturbed_noise)):
             if given is not None:
                 raise ConfigError("<command line>", option, "no value with --plan (replans search with the plan's own settings)")
         plan = load_plan(plan_json)

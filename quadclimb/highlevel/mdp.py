@@ -9,7 +9,10 @@
   position and turned to the direction of travel — offset by (dx, dy) along and across that
   direction; z is the terrain height there plus the foot radius.
 - Transition F(s, a): the low-level controller's move from s in the deterministic simulator
-  (noise-free), the same `move_foot` policy search trained.
+  (noise-free), the same `move_foot` policy search trained. A robust plan (issue 12,
+  `PlannerSettings.perturbed_worlds`) also asks each reached move to succeed from s in a few
+  perturbed copies of that simulator, fixed like PEGASUS scenarios; the state after is still the
+  noise-free one.
 - Reward (section IV-A): + `progress_weight` per metre of CG progress along +x, − `time_weight`
   per simulated second the move took, − `failure_penalty` when the low-level move fails.
 - Goal (DESIGN.md): all four feet and the CG beyond goal.x, standing on four feet
@@ -25,6 +28,7 @@
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import math
 from collections import Counter
 from collections.abc import Sequence
@@ -41,6 +45,7 @@ from quadclimb.kinematics import get_kinematics
 from quadclimb.lowlevel.move import EarlyEnds, FootMove, MoveLimits, MoveOutcome, move_foot
 from quadclimb.lowlevel.params import ControllerParams
 from quadclimb.robot import CRAWL_ORDER, LEG_NAMES, body_to_world_xy, nominal_stance
+from quadclimb.scenarios import apply_world_noise, draw_world_noise, load_noise_level
 from quadclimb.sim import CompactState, World
 from quadclimb.success import UPRIGHT_LIMIT_DEG, climbed
 
@@ -72,6 +77,16 @@ class PlannerSettings:
     # 0: the paper's planner, where only a touch fails a move). Clearance to spare is what lets a
     # plan survive boxes a few mm off and a state a few mm from the plan's (issue 12).
     clearance_m: float = 0.0
+    # Moves that must also succeed in perturbed copies of the planner's world (issue 12): each
+    # move reached here is run again from the same state in `perturbed_worlds` worlds whose
+    # dynamics are drawn from the noise level `perturbed_noise` (its seeds 1, 2, ...: friction
+    # per contact pair, masses, torque caps, and its servo-target noise from a stream fixed by
+    # the state and placement, as PEGASUS fixes its scenarios), and fails as
+    # `perturbed_<kind>` when it fails in one of them. Neither the terrain error nor the state
+    # estimate's noise is drawn: the state is the planner's own. 0: every move is judged by one
+    # noise-free simulation, which near the slip limit is a coin toss in a noisy world.
+    perturbed_worlds: int = 0
+    perturbed_noise: str = "mild"
 
     @classmethod
     def from_dict(cls, recorded: dict[str, Any]) -> PlannerSettings:
@@ -104,6 +119,10 @@ class PlannerSettings:
     @property
     def n_actions(self) -> int:
         return len(self.stride_dx) * len(self.stride_dy)
+
+    def __post_init__(self) -> None:
+        if int(self.perturbed_worlds) < 0:
+            raise ValueError(f"perturbed_worlds must be >= 0, got {self.perturbed_worlds!r}")
 
 
 @dataclass(frozen=True)
@@ -140,8 +159,10 @@ class StepRecord:
     reward_parts: dict[str, float]
     outcome: MoveOutcome | None = field(repr=False)  # None: screened, never simulated
     # s of this move the simulator actually ran for it: its duration, less a centering phase
-    # simulated once for it and its siblings (`step_many`) and counted with the first of them
+    # simulated once for it and its siblings (`step_many`) and counted with the first of them,
+    # plus its runs in perturbed worlds
     simulated_s: float | None = None
+    perturbed_moves: int = 0  # runs of this move in perturbed copies of the world (`perturbed_worlds`)
 
     def __post_init__(self) -> None:
         if self.simulated_s is None:
@@ -169,9 +190,21 @@ class FootstepMDP:
         self.heading = math.radians(terrain.start_yaw_deg)  # rad, the direction of travel
         self._rng = np.random.default_rng(0)  # noise-free moves never draw from it
         self._servo_noise_std = 0.0  # rad; the planner's world has none (`set_servo_noise`)
+        # The perturbed copies every reached move is run in again (`PlannerSettings.perturbed_worlds`).
+        self.perturbed: list[World] = []
+        self._perturbed_servo_noise = 0.0
+        if settings.perturbed_worlds:
+            level = load_noise_level(settings.perturbed_noise)
+            self._perturbed_servo_noise = level.servo_noise_rad
+            for seed in range(1, settings.perturbed_worlds + 1):
+                world = World(terrain)
+                apply_world_noise(world, draw_world_noise(level, seed, terrain, self.world.robot))
+                self.perturbed.append(world)
 
     def close(self) -> None:
         self.world.close()
+        for world in self.perturbed:
+            world.close()
 
     # -- states ---------------------------------------------------------------------------
     def _state_here(self, steps: int, sim_time: float) -> PlanState:
@@ -271,7 +304,7 @@ class FootstepMDP:
                 transition = self._transition(state, a, move.outcome())
                 record = transition.info["record"]
                 if shared_counted:
-                    record.simulated_s = record.duration - shared_s
+                    record.simulated_s -= shared_s
                 shared_counted = True
                 out.append(transition)
         finally:
@@ -294,6 +327,11 @@ class FootstepMDP:
     def _transition(self, state: PlanState, action: FootAction, outcome: MoveOutcome) -> Transition:
         """The transition of a move that has just ended in this MDP's world."""
         after = self._state_here(state.steps + 1, state.sim_time + outcome.duration)
+        perturbed_s, perturbed_moves = 0.0, 0
+        if outcome.reached and self.perturbed:
+            kind, perturbed_s, perturbed_moves = self._perturbed_failure(state, action)
+            if kind is not None:
+                outcome = dataclasses.replace(outcome, status=f"perturbed_{kind}")
         failed = not outcome.reached
         parts = self.reward_parts(float(after.cg[0] - state.cg[0]), outcome.duration, failed)
         success = not failed and self.is_goal(after, self.world.standing_feet())
@@ -301,7 +339,8 @@ class FootstepMDP:
             outcome = self._rest(outcome)
             after = self._state_here(state.steps + 1, state.sim_time + outcome.duration)
             success = self.is_goal(after, self.world.standing_feet(), self.world.contacts().non_foot_links)
-        record = StepRecord(outcome.status, outcome.duration, parts, outcome)
+        record = StepRecord(outcome.status, outcome.duration, parts, outcome,
+                            simulated_s=outcome.duration + perturbed_s, perturbed_moves=perturbed_moves)
         return Transition(
             action=action,
             reward=float(sum(parts.values())),
@@ -310,6 +349,24 @@ class FootstepMDP:
             success=success,
             info={"record": record},
         )
+
+    def _perturbed_failure(self, state: PlanState, action: FootAction) -> tuple[str | None, float, int]:
+        """The move of `action` from `state` in each perturbed world in turn, until one fails:
+        (that failure's kind or None, s simulated, moves run). The servo noise of a run comes
+        from a stream fixed by (world, state, placement), so a move's verdict does not depend on
+        which worker or in what order it is judged."""
+        key = int.from_bytes(hashlib.blake2b(state_key(state), digest_size=8).digest(), "little")
+        target = np.array(action.target)
+        seconds = 0.0
+        for k, world in enumerate(self.perturbed, start=1):
+            world.set_compact_state(state.compact)
+            rng = np.random.default_rng([k, action.index, key])
+            outcome = move_foot(world, action.foot, target, self.params, rng, limits=self.limits,
+                                servo_noise_std=self._perturbed_servo_noise)
+            seconds += outcome.duration
+            if not outcome.reached:
+                return outcome.status, seconds, k
+        return None, seconds, len(self.perturbed)
 
     def _rest(self, outcome: MoveOutcome) -> MoveOutcome:
         """The move `outcome` followed by `settings.rest_s` of standing on its last servo
@@ -345,6 +402,14 @@ class FootstepMDP:
 
     def expand(self, state: PlanState, actions: list[FootAction] | None = None) -> list[Transition]:
         return [self.step(state, a) for a in (actions if actions is not None else self.actions(state))]
+
+
+def state_key(state: PlanState) -> bytes:
+    """The bytes that identify a search state: its whole simulator state and footstep count (the
+    next foot). Equal keys give equal moves, the simulation being deterministic."""
+    c = state.compact
+    arrays = (c.base_pos, c.base_quat, c.base_lin_vel, c.base_ang_vel, c.q, c.qdot, c.targets)
+    return b"".join(a.tobytes() for a in arrays) + np.array([c.time, state.sim_time, state.steps], dtype=float).tobytes()
 
 
 def failure_kinds(failures: Sequence[Any], depth: int) -> Counter[str]:

@@ -473,6 +473,12 @@ def write_plan(
             "move_outcomes": dict(sorted(result.move_outcomes.items())),
             "placements_screened": dict(sorted(result.screened.items())),
             "placements_skipped": result.skipped,
+            # runs of reached moves in perturbed copies of the world (`perturbed_worlds`),
+            # beside `moves_simulated`; their seconds are in `moves_simulated_s`
+            "perturbed_moves": result.perturbed_moves,
+            # the perturbed worlds asked for, when no plan had every move succeed in them and
+            # this plan was searched again without (`settings` are that search's); else null
+            "perturbed_fallback_from": result.perturbed_fallback_from,
         },
         "final_state": {
             "base_pos": final.omega[:3],
@@ -494,7 +500,11 @@ def _spared(totals: dict[str, Any]) -> str:
     if totals.get("planner") != "screened":
         return ""
     screened = sum(totals["placements_screened"].values())
-    return f" ({screened} placements screened out, {totals['placements_skipped']} left unsimulated)"
+    perturbed = totals.get("perturbed_moves", 0)
+    also = f"; {perturbed} runs of reached moves in perturbed worlds" if perturbed else ""
+    if totals.get("perturbed_fallback_from"):
+        also += f"; no plan whose moves all succeed in {totals['perturbed_fallback_from']} perturbed worlds, so searched without"
+    return f" ({screened} placements screened out, {totals['placements_skipped']} left unsimulated{also})"
 
 
 def _widened(totals: dict[str, Any]) -> str:

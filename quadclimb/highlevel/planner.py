@@ -19,14 +19,14 @@ import itertools
 import time
 from collections import Counter
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 
 from quadclimb.config import TerrainConfig, load_terrain
 from quadclimb.highlevel.features import feature_matrix
-from quadclimb.highlevel.mdp import FootAction, FootstepMDP, PlannerSettings, PlanState
+from quadclimb.highlevel.mdp import FootAction, FootstepMDP, PlannerSettings, PlanState, state_key
 from quadclimb.highlevel.search import (
     LazyExpansion,
     Node,
@@ -113,14 +113,6 @@ def run_expand_jobs(
     return [t for transitions in per_job for t in transitions]
 
 
-def state_key(state: PlanState) -> bytes:
-    """The bytes that identify a search state: its whole simulator state and footstep count (the
-    next foot). Equal keys give equal moves, the simulation being deterministic."""
-    c = state.compact
-    arrays = (c.base_pos, c.base_quat, c.base_lin_vel, c.base_ang_vel, c.q, c.qdot, c.targets)
-    return b"".join(a.tobytes() for a in arrays) + np.array([c.time, state.sim_time, state.steps], dtype=float).tobytes()
-
-
 class BeamExpander:
     """`expand` for `beam_search`: all children of a beam in one parallel batch; with the MDP's
     lookahead, `lazy(value)` is the `LazyExpansion` that simulates only what can matter. Counts
@@ -131,6 +123,7 @@ class BeamExpander:
         self.executor = executor
         self.moves = 0
         self.simulated_s = 0.0  # s the simulator ran, over all moves (a shared centering once)
+        self.perturbed_moves = 0  # runs of reached moves in perturbed worlds (`perturbed_worlds`)
         self.outcomes: Counter[str] = Counter()  # status of every simulated move
         self.screened: Counter[str] = Counter()  # screen kind of every placement never simulated
         self.on_moves = on_moves  # called with the moves simulated so far, as they finish
@@ -191,6 +184,7 @@ class BeamExpander:
         for t in results:
             record = t.info["record"]
             self.simulated_s += record.simulated_s
+            self.perturbed_moves += record.perturbed_moves
             self.outcomes[record.status] += 1
         return results
 
@@ -242,6 +236,10 @@ class PlanResult:
     # The beam widths searched, in order: (width,), or (width, fallback_width) when the first
     # search dead-ended without a plan to the goal; `width` is the last of them, `search`'s.
     widths_searched: tuple[int, ...] = ()
+    perturbed_moves: int = 0  # runs of reached moves in perturbed worlds (`PlannerSettings.perturbed_worlds`)
+    # The perturbed worlds asked for when a search with them found no plan and the plan was
+    # searched again without (`plan_footsteps`); None when no such second search ran.
+    perturbed_fallback_from: int | None = None
 
     @property
     def skipped(self) -> int:
@@ -295,7 +293,36 @@ def plan_footsteps(
     had left the right rear foot 19 cm behind the face), where a wider beam keeps other ones.
     `value(phi (n, F)) -> (n,)` is V̂ on a batch of feature rows. `on_depth(depth, beam, best)`
     after each depth and `on_moves(moves simulated so far)` as moves finish (progress bars).
-    Interrupted (KeyboardInterrupt) after the root, it raises `PlanInterrupted` with the plan so far."""
+    Interrupted (KeyboardInterrupt) after the root, it raises `PlanInterrupted` with the plan so far.
+
+    With `settings.perturbed_worlds` (every move must also succeed in perturbed copies of the
+    world), a search that finds no plan at any of its widths runs again without them, and the
+    plan found so is returned with `perturbed_fallback_from` set (its `settings` those it was
+    searched with, the counts over both searches): the 6 cm step of the robustness suite has no
+    plan whose every move also succeeds in 3 worlds of `mild` (width 30 dead-ends at depth 14),
+    and a plan judged by one simulation is what the robot can follow there."""
+    result = _plan_footsteps(terrain, params, value, executor, width, settings, greedy, on_depth, on_moves, fallback_width)
+    if result.success or not settings.perturbed_worlds:
+        return result
+    first = result
+
+    def with_first(plain: PlanResult) -> PlanResult:
+        return replace(plain, wall_s=first.wall_s + plain.wall_s, moves_simulated=first.moves_simulated + plain.moves_simulated,
+                       simulated_s=first.simulated_s + plain.simulated_s, perturbed_moves=first.perturbed_moves,
+                       move_outcomes=dict(Counter(first.move_outcomes) + Counter(plain.move_outcomes)),
+                       screened=dict(Counter(first.screened) + Counter(plain.screened)),
+                       perturbed_fallback_from=settings.perturbed_worlds)
+
+    try:
+        plain = _plan_footsteps(terrain, params, value, executor, width, replace(settings, perturbed_worlds=0), greedy,
+                                on_depth, on_moves, fallback_width)
+    except PlanInterrupted as stop:
+        raise PlanInterrupted(with_first(stop.result)) from None
+    return with_first(plain)
+
+
+def _plan_footsteps(terrain, params, value, executor, width, settings, greedy, on_depth, on_moves, fallback_width) -> PlanResult:
+    """`plan_footsteps` with the settings as given (no search again without perturbed worlds)."""
     if terrain.path is None:
         raise ValueError("the terrain must come from a file (workers load it by path)")
     executor = executor or SerialExecutor()
@@ -318,7 +345,7 @@ def plan_footsteps(
 
         def plan_result(search: SearchResult, wall: float) -> PlanResult:
             return PlanResult(search, root, wall, expander.moves, settings, searched[-1], expander.simulated_s,
-                              dict(expander.outcomes), dict(expander.screened), tuple(searched))
+                              dict(expander.outcomes), dict(expander.screened), tuple(searched), expander.perturbed_moves)
 
         start = time.perf_counter()
         try:
