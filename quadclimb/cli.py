@@ -606,7 +606,7 @@ def execute_command(
     when the robot does not climb (a fall, with its kind), 130 when interrupted (the footsteps
     done are kept). Replans search with the planner settings of the plan followed (--plan's
     file's, else those --clearance, --edge-clearance and --perturbed-worlds give the nominal
-    plan)."""
+    plan), each move judged by one simulation, not in the perturbed worlds."""
     settings = ExecuteSettings(plan_width=beam_width, replan_width=replan_width, replan_horizon=replan_horizon,
                                replan_fallback_width=replan_fallback_width or None, replay_targets=replay_targets)
     with interruptible("no execution record written (the run had not started)"), bad_input_exits():

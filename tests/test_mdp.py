@@ -361,3 +361,14 @@ def test_a_plan_with_no_move_surviving_the_perturbed_worlds_is_searched_again_wi
     assert fell_back.perturbed_fallback_from == 2 and fell_back.settings.perturbed_worlds == 0
     assert fell_back.moves_simulated >= 9 + plain.moves_simulated  # the first search's first depth at least, then the plain one
     assert fell_back.perturbed_moves > 0 and any(k.startswith("perturbed_") for k in fell_back.move_outcomes)
+
+
+def test_perturbed_worlds_are_drawn_from_seeds_no_robustness_run_is_judged_with():
+    # Drawn from the seeds a suite judges runs with, a planning world would be a test world.
+    from quadclimb.experiments.suites import load_suite
+
+    suite = load_suite(Path(__file__).parents[1] / "configs" / "suites" / "robustness.yaml")
+    assert PlannerSettings().perturbed_first_seed > max(suite.robustness.seeds)
+    # The session-14 plans name no first seed: they drew seeds 1, 2, ... (stale in the suite now).
+    recorded = {k: v for k, v in dataclasses.asdict(PlannerSettings(perturbed_worlds=3)).items() if k != "perturbed_first_seed"}
+    assert PlannerSettings.from_dict(recorded).perturbed_first_seed == 1

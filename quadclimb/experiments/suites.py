@@ -43,6 +43,7 @@ from pathlib import Path
 from typing import Any
 
 from quadclimb.config import load_terrain, resolve_noise_level, resolve_obstacle
+from quadclimb.scenarios import load_noise_level
 from quadclimb.schema import ConfigError, check_mapping, check_number, read_yaml_file
 
 SUITE_KIND = "bench_suite"
@@ -311,7 +312,8 @@ def _method(entry: Any, index: int, file: Path) -> MethodSpec:
                 raise ConfigError(file, f"{key}.{margin}", "no value with planner rrt (a margin of the beam and greedy planners)")
             margins[margin] = check_number(entry[margin], file, f"{key}.{margin}", 0.0, 0.05)
     if planner == "rrt" and ({"perturbed_worlds", "perturbed_noise"} & set(entry)):
-        raise ConfigError(file, f"{key}.perturbed_worlds", "no value with planner rrt (a margin of the beam and greedy planners)")
+        given = "perturbed_worlds" if "perturbed_worlds" in entry else "perturbed_noise"
+        raise ConfigError(file, f"{key}.{given}", "no value with planner rrt (a margin of the beam and greedy planners)")
     if "perturbed_worlds" in entry:
         worlds = entry["perturbed_worlds"]
         if isinstance(worlds, bool) or not isinstance(worlds, int) or not 0 <= worlds <= 10:
@@ -322,7 +324,7 @@ def _method(entry: Any, index: int, file: Path) -> MethodSpec:
         if not isinstance(noise, str) or not noise:
             raise ConfigError(file, f"{key}.perturbed_noise", f"a noise level name or file, got {noise!r}")
         try:
-            resolve_noise_level(noise)  # a name or file that exists (read in full when a plan is made)
+            load_noise_level(noise)  # read in full now, not when a cell is planned hours later
         except ConfigError as error:
             raise ConfigError(file, f"{key}.perturbed_noise", error.expected) from None
         margins["perturbed_noise"] = noise

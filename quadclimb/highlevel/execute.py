@@ -1115,7 +1115,7 @@ def run_execute(
     terrain file (its sha256 is checked); the replans search with that plan's own planner
     settings (`plan_settings`), else with those of `quadclimb plan` with `clearance`,
     `edge_clearance`, `perturbed_worlds` and `perturbed_noise` (`commands.planner_settings`)
-    and the value's own gamma."""
+    and the value's own gamma, with `settings.replan_perturbed_worlds` perturbed worlds."""
     if seed < 0:
         raise ConfigError("<command line>", "--seed", f"a non-negative integer, got {seed}")
     path = resolve_obstacle(obstacle)

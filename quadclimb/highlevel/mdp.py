@@ -79,14 +79,17 @@ class PlannerSettings:
     clearance_m: float = 0.0
     # Moves that must also succeed in perturbed copies of the planner's world (issue 12): each
     # move reached here is run again from the same state in `perturbed_worlds` worlds whose
-    # dynamics are drawn from the noise level `perturbed_noise` (its seeds 1, 2, ...: friction
-    # per contact pair, masses, torque caps, and its servo-target noise from a stream fixed by
-    # the state and placement, as PEGASUS fixes its scenarios), and fails as
+    # dynamics are drawn from the noise level `perturbed_noise` (its seeds `perturbed_first_seed`,
+    # the next, ...: friction per contact pair, masses, torque caps, and its servo-target noise
+    # from a stream fixed by the state and placement, as PEGASUS fixes its scenarios; the seeds
+    # are far from those a robustness run is judged with, 1-10 in the suite, so no test world's
+    # dynamics are a planning world's), and fails as
     # `perturbed_<kind>` when it fails in one of them. Neither the terrain error nor the state
     # estimate's noise is drawn: the state is the planner's own. 0: every move is judged by one
     # noise-free simulation, which near the slip limit is a coin toss in a noisy world.
     perturbed_worlds: int = 0
     perturbed_noise: str = "mild"
+    perturbed_first_seed: int = 1_000_001
 
     @classmethod
     def from_dict(cls, recorded: dict[str, Any]) -> PlannerSettings:
@@ -104,6 +107,9 @@ class PlannerSettings:
         if not {"goal_margin_m", "rest_s"} & set(values):
             # Before issue 12 the goal test was goal.x itself, judged the instant a move ended.
             values.update(goal_margin_m=0.0, rest_s=0.0)
+        if "perturbed_worlds" in values and "perturbed_first_seed" not in values:
+            # The first plans with perturbed worlds (session 14) drew them from seeds 1, 2, ...
+            values["perturbed_first_seed"] = 1
         if isinstance(values.get("lookahead"), dict):
             values["lookahead"] = LookaheadSettings(**values["lookahead"])
         if isinstance(values.get("early_ends"), dict):
@@ -196,7 +202,8 @@ class FootstepMDP:
         if settings.perturbed_worlds:
             level = load_noise_level(settings.perturbed_noise)
             self._perturbed_servo_noise = level.servo_noise_rad
-            for seed in range(1, settings.perturbed_worlds + 1):
+            first = settings.perturbed_first_seed
+            for seed in range(first, first + settings.perturbed_worlds):
                 world = World(terrain)
                 apply_world_noise(world, draw_world_noise(level, seed, terrain, self.world.robot))
                 self.perturbed.append(world)
