@@ -18,8 +18,14 @@ methods:
   # footholds 20 mm from a box's rim: the foot's 8 mm radius, mild's 3 mm box error, and the
   # 5-9 mm (median-p90) a closed-loop foot lands from its target. With 12 mm a foot landing short
   # sat on the rim, slid off it over the next moves and a rear tibia met the box (session 12).
-  # The closed loop's replans search with the same margins (the plan file's settings).
-  - {name: robust10, planner: beam, width: 10, fallback_width: 30, clearance_m: 0.005, edge_clearance_m: 0.020}
+  # Every planned move must also succeed in 3 perturbed copies of the planner's world (friction,
+  # masses, torque caps and servo noise drawn from `mild`; session 14): a move that
+  # only just stays under the slip limit without noise is a coin toss with it. The four-heights
+  # plan made so climbed 8 of 10 closed-loop runs at mild, against 3 of 10 (ad-hoc sweep).
+  # The closed loop's replans search with the same margins (the plan file's settings), but
+  # judge each move by one noise-free simulation (`ExecuteSettings.replan_perturbed_worlds`).
+  - {name: robust10, planner: beam, width: 10, fallback_width: 30, clearance_m: 0.005, edge_clearance_m: 0.020,
+     perturbed_worlds: 3, perturbed_noise: mild}
 replay_noise_seeds: 0   # the noisy open-loop replays are the robustness runs' open_loop mode
 gifs: false
 robustness:
