@@ -306,14 +306,12 @@ def _method(entry: Any, index: int, file: Path) -> MethodSpec:
     if fallback is not None and (planner != "beam" or isinstance(fallback, bool) or not isinstance(fallback, int) or fallback <= width):
         raise ConfigError(file, f"{key}.fallback_width", f"with planner beam, an integer wider than width {width}, got {fallback!r}")
     margins = {}
+    for margin in ("clearance_m", "edge_clearance_m", "perturbed_worlds", "perturbed_noise"):
+        if margin in entry and planner == "rrt":
+            raise ConfigError(file, f"{key}.{margin}", "no value with planner rrt (a margin of the beam and greedy planners)")
     for margin in ("clearance_m", "edge_clearance_m"):
         if margin in entry:
-            if planner == "rrt":
-                raise ConfigError(file, f"{key}.{margin}", "no value with planner rrt (a margin of the beam and greedy planners)")
             margins[margin] = check_number(entry[margin], file, f"{key}.{margin}", 0.0, 0.05)
-    if planner == "rrt" and ({"perturbed_worlds", "perturbed_noise"} & set(entry)):
-        given = "perturbed_worlds" if "perturbed_worlds" in entry else "perturbed_noise"
-        raise ConfigError(file, f"{key}.{given}", "no value with planner rrt (a margin of the beam and greedy planners)")
     if "perturbed_worlds" in entry:
         worlds = entry["perturbed_worlds"]
         if isinstance(worlds, bool) or not isinstance(worlds, int) or not 0 <= worlds <= 10:
