@@ -286,18 +286,16 @@ def _noise_file(tmp_path: Path, name: str, **changes) -> Path:
     return path
 
 
-def test_a_move_must_also_succeed_in_the_perturbed_worlds(tmp_path: Path):
+def test_a_move_must_also_succeed_in_the_perturbed_worlds(tmp_path: Path, step_mdp):
     # The first move onto the step, reached in the planner's world, is run again in two copies
     # of it: in copies at `none` it is reached there too and the transition is the plain one;
     # on feet with a twentieth of their friction it slips there, and the transition fails with
-    # the failure penalty and the perturbed world's kind. (A fresh MDP for the plain move: after
-    # the module's `step_many` tests the same move from the same root slips; noticed, not fixed.)
+    # the failure penalty and the perturbed world's kind. The plain move is made in the module's
+    # MDP, after the moves of the tests above: its root must not remember them.
     terrain = load_terrain(resolve_obstacle("step2_6cm"))
-    fresh = FootstepMDP(terrain, PARAMS)
-    root = fresh.root()
-    action = fresh.actions(root)[9]
-    plain = fresh.step(root, action)
-    fresh.close()
+    root = step_mdp.root()
+    action = step_mdp.actions(root)[9]
+    plain = step_mdp.step(root, action)
     assert plain.info["record"].status == "reached" and plain.info["record"].perturbed_moves == 0
     calm = FootstepMDP(terrain, PARAMS, dataclasses.replace(PlannerSettings(), perturbed_worlds=2, perturbed_noise="none"))
     icy = FootstepMDP(terrain, PARAMS, dataclasses.replace(

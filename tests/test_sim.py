@@ -351,3 +351,35 @@ def test_settings_are_validated():
     with pytest.raises(ValueError, match="steps_per_control"):
         SimSettings(steps_per_control=2.5)
     assert SimSettings().control_dt == pytest.approx(1 / 60)
+
+
+
+
+def test_placed_postures_run_the_same_whatever_the_worlds_past(step_cfg, step_world):
+    """`reset_to_start` and `place_posture` start from no contact history, as `set_compact_state`
+    does: a World that has been handed states and run settles and runs a placed posture exactly
+    as a new World does. The planner's root and every closed-loop replan are placed this way, in
+    a World that has just simulated other moves. (Before, the start stance settled up to 1.3 mm
+    and mrad off after a received state had run, and a planner's move from the root slipped where
+    it was reached from a new World's root.)"""
+    a = step_world
+    a.reset_to_start()
+    start, start_state = a.omega(), a.compact_state()
+    a.set_compact_state(start_state)
+    a.step(100)  # resting where it stood, from a received state: enough to leave a past
+    a.reset_to_start()
+    assert np.array_equal(a.omega(), start)
+    a.set_compact_state(start_state)
+    run(a, perturbed_targets(start_state.targets, 60, seed=5))
+    moved, moved_targets = a.omega(), a.targets.copy()
+    a.reset_to_start()
+    assert np.array_equal(a.omega(), start)
+    targets = perturbed_targets(moved_targets, 150, seed=6)
+    with World(step_cfg) as fresh:
+        assert np.array_equal(fresh.omega(), start)
+        fresh.place_posture(moved, targets=moved_targets)
+        traj_fresh = run(fresh, targets)
+    a.set_compact_state(start_state)
+    a.step(100)  # another past
+    a.place_posture(moved, targets=moved_targets)
+    assert np.array_equal(run(a, targets), traj_fresh)

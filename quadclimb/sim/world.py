@@ -257,7 +257,12 @@ class World:
         `joint_offsets`, then settle for `settle_time`. Time = 0.
 
         A loaded servo sits below its target, so a posture taken from a running robot needs its
-        targets too: with targets = measured joints the body sags as it settles."""
+        targets too: with targets = measured joints the body sags as it settles.
+
+        Placed from no contact history, as `set_compact_state` is: the planner's root and every
+        closed-loop replan are placed in a World that has just simulated other moves, and its old
+        contacts had settled the start stance up to 1.3 mm off (measured after a received state
+        had run)."""
         omega = np.asarray(omega, dtype=float).reshape(18)
         body_pos, q = omega[:3], omega[6:]
         targets = q if targets is None else np.asarray(targets, dtype=float).reshape(N_JOINTS)
@@ -266,6 +271,7 @@ class World:
             q = np.clip(q + offsets, self.robot.lower, self.robot.upper)
             targets = np.clip(targets + offsets, self.robot.lower, self.robot.upper)
         quat = pybullet.getQuaternionFromEuler([float(v) for v in omega[3:6]])
+        self._forget_contacts()
         self._set_dynamic_state(body_pos, quat, np.zeros(3), np.zeros(3), q, np.zeros(N_JOINTS))
         self.set_targets(targets)
         self._steps = 0
