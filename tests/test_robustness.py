@@ -175,6 +175,35 @@ def test_a_suite_runs_its_robustness_runs_once_and_reports_them(course, tmp_path
     assert "| `flat_short` | 1/1 | 1/1 |" in text and "open-loop replay vs closed loop" in text
 
 
+def test_each_level_can_start_from_its_own_methods_plans(course, tmp_path: Path):
+    """`robustness.method` as a mapping: each level's runs start from that method's cells (say a
+    plan checked in that level's perturbed worlds) and are kept in those cells' directories."""
+    suite = tmp_path / "suite.yaml"
+    suite.write_text(SUITE.format(terrain=course["terrain_path"])
+                     .replace("  - {name: beam1, planner: beam, width: 1}",
+                              "  - {name: beam1, planner: beam, width: 1}\n  - {name: beam1_mild, planner: beam, width: 1}")
+                     .replace("method: beam1, noise: [none], seeds: [1], modes: [open_loop, closed_loop]",
+                              "method: {none: beam1, mild: beam1_mild}, noise: [none, mild], seeds: [1], modes: [open_loop]"))
+    spec = load_suite(suite).robustness
+    assert spec.methods == ("beam1", "beam1_mild") and spec.method_for("mild") == "beam1_mild"
+    run = SuiteRun(load_suite(suite), tmp_path / "out", SerialExecutor(), say=lambda _: None, params_path=PARAMS)
+    for method in spec.methods:
+        directory = cell_dir(run.out, "flat_short", method)
+        shutil.copytree(course["plan"].parent, directory)
+        cell = {"obstacle": "flat_short", "family": "file", "method": method, "planner": "beam", "width": 1, "success": True,
+                "footsteps": 1, "plan": f"cells/flat_short__{method}/plan.json", "inputs": run.inputs("flat_short", method)}
+        (directory / "cell.json").write_text(json.dumps(cell))
+    section = run.run()["robustness"]
+    assert [(r["noise"], r["seed"]) for r in section["runs"]] == [("none", 1), ("mild", 1)]
+    assert rb.run_file(cell_dir(run.out, "flat_short", "beam1"), "none", "open_loop", 1).is_file()
+    assert rb.run_file(cell_dir(run.out, "flat_short", "beam1_mild"), "mild", "open_loop", 1).is_file()
+    assert not rb.run_file(cell_dir(run.out, "flat_short", "beam1"), "mild", "open_loop", 1).exists()
+    assert section["method"] == {"none": "beam1", "mild": "beam1_mild"}
+
+    from quadclimb.experiments.report import robustness_markdown
+    assert "(beam1 at none, beam1_mild at mild nominal plans" in "\n".join(robustness_markdown(section))
+
+
 def test_a_run_recorded_before_an_execute_setting_existed_is_kept(tmp_path: Path):
     # A field added to ExecuteSettings with its old behaviour as default must not make every
     # finished closed-loop run stale; a changed value must.

@@ -140,6 +140,8 @@ def test_a_killed_run_keeps_its_finished_cells(tmp_path: Path):
         (("- {obstacle: step4cm}", "- {family: four_heights, heights_cm: [[1.5, 3, 0]]}"), "obstacles[1].heights_cm[0]"),
         (("replay_noise_seeds: 2", "robustness: {method: beam9, noise: [mild]}"), "robustness.method"),
         (("replay_noise_seeds: 2", "robustness: {method: beam2, noise: [nosuch]}"), "robustness.noise[0]"),
+        (("replay_noise_seeds: 2", "robustness: {method: {mild: beam2}, noise: [mild, hard]}"), "robustness.method"),
+        (("replay_noise_seeds: 2", "robustness: {method: {mild: beam9}, noise: [mild]}"), "robustness.method.mild"),
         (("replay_noise_seeds: 2", "robustness: {method: beam2, noise: [mild], seeds: 0}"), "robustness.seeds"),
         (("replay_noise_seeds: 2", "robustness: {method: beam2, noise: [mild], modes: [sideways]}"), "robustness.modes"),
         (("replay_noise_seeds: 2", "robustness: {method: beam2, noise: [mild], budget: 3}"), "robustness.budget"),

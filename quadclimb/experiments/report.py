@@ -76,7 +76,7 @@ def robustness_markdown(section: dict[str, Any] | None) -> list[str]:
         return []
     runs = section["runs"]
     seeds = section["seeds"]
-    lines = ["", f"## Under noise: open-loop replay vs closed loop ({section['method']} nominal plans, seeds "
+    lines = ["", f"## Under noise: open-loop replay vs closed loop ({nominal_methods_text(section['method'])} nominal plans, seeds "
                  f"{seeds[0]}-{seeds[-1]}, {len(runs)} runs, {section['wall_s']:.0f} s of run wall time)", "",
              "| family | mode | noise | climbs | rate | failure kinds | footsteps (median, climbs) | replans (median) | wall per climb (median) |",
              "|---|---|---|---|---|---|---|---|---|"]
@@ -103,6 +103,19 @@ def robustness_markdown(section: dict[str, Any] | None) -> list[str]:
                   "and servo-noise stream); `no_plan`: the planner found no climb in its own noise-free world, so "
                   "neither mode is run. Wall per climb is one run's, in one worker process.", ""]
     return lines
+
+
+def nominal_methods_text(method: str | dict[str, str]) -> str:
+    """A robustness section's nominal method(s) in words: `robust10`, or `robust10 at mild,
+    robust10_hard at hard` when each level has its own plans."""
+    if isinstance(method, str):
+        return method
+    return ", ".join(f"{m} at {level}" for level, m in method.items())
+
+
+def nominal_methods(method: str | dict[str, str]) -> set[str]:
+    """The method names of a robustness section's `method` record."""
+    return {method} if isinstance(method, str) else set(method.values())
 
 
 def success_rates(cells: list[dict[str, Any]]) -> list[str]:
@@ -176,10 +189,11 @@ def write_report(out: Path) -> list[Path]:
     if section and section["runs"]:
         fig, ax = plt.subplots(figsize=(5, 3.2))
         levels = ["none"] + list(section["noise"])  # the noise-free climbs: the nominal plans
-        nominal = {c["obstacle"]: c["success"] for c in cells if c["method"] == section["method"]}
+        methods = nominal_methods(section["method"])
+        nominal = [c["success"] for c in cells if c["method"] in methods]
         # At `none` only the plans themselves (the planner's world): a closed-loop run at `none`
         # is not the plan (README, "Closed loop under noise"), so neither line starts there.
-        ax.plot([0], [100 * sum(nominal.values()) / max(1, len(nominal))], "D", color="grey", label="noise-free plans")
+        ax.plot([0], [100 * sum(nominal) / max(1, len(nominal))], "D", color="grey", label="noise-free plans")
         for mode, style in (("open_loop", "s--"), ("closed_loop", "o-")):
             rates = []
             for level in section["noise"]:

@@ -5,7 +5,8 @@ A suite file asks for them with a `robustness:` section (`suites.RobustnessSpec`
 
 ```yaml
 robustness:
-  method: beam10              # the suite method whose cell is each obstacle's nominal plan
+  method: beam10              # the suite method whose cell is each obstacle's nominal plan,
+                              # or one per level: {mild: robust_mild, hard: robust_hard}
   noise: [mild, hard]         # noise level names (configs/noise/) or files
   seeds: 10                   # seeds 1..10 (or an explicit list)
   modes: [open_loop, closed_loop]

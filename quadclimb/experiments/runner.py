@@ -309,12 +309,14 @@ class SuiteRun:
         jobs: list[tuple[int, rb.RunJob]] = []
         stale: collections.Counter[str] = collections.Counter()
         for obstacle, method in self.suite.cells:
-            if method != spec.method:
+            if method not in spec.methods:
                 continue
             directory = cell_dir(self.out, obstacle, method)
             plan_json = directory / "plan.json"
             value_path = self.value_path(self.suite.method(method))
             for level in spec.noise:
+                if spec.method_for(level) != method:
+                    continue
                 for mode in spec.modes:
                     for seed in spec.seeds:
                         path = rb.run_file(directory, spec.level_name(level), mode, seed)
@@ -390,7 +392,7 @@ class SuiteRun:
             document["max_height"] = {**max_height, "cells": probes}
         if self.robustness_runs:
             spec = self.suite.robustness
-            document["robustness"] = {"method": spec.method, "noise": list(spec.noise), "seeds": list(spec.seeds),
+            document["robustness"] = {"method": spec.method_record(), "noise": list(spec.noise), "seeds": list(spec.seeds),
                                       "modes": list(spec.modes), "rates": rb.rates(self.robustness_runs),
                                       "wall_s": round(sum(r["wall_s"] for r in self.robustness_runs), 1),
                                       "runs": [{k: v for k, v in r.items() if k not in ("inputs", "reasons", "world")} for r in self.robustness_runs]}

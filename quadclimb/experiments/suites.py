@@ -24,7 +24,8 @@ replay_noise_seeds: 10            # open-loop replays under noise per successful
 gifs: false                       # render climb.gif for each success
 max_height: {low_cm: 6, high_cm: 12, tolerance_cm: 0.5, method: beam10}   # optional bisection
 robustness:                       # optional (issue 12; experiments/robustness.py)
-  method: beam10                  # whose cell is each obstacle's nominal plan
+  method: beam10                  # whose cell is each obstacle's nominal plan, or one per
+                                  # level: {mild: robust_mild, hard: robust_hard}
   noise: [mild, hard]             # noise levels (configs/noise/ names or files)
   seeds: 10                       # seeds 1..10, or a list
   modes: [open_loop, closed_loop]
@@ -115,7 +116,7 @@ class MaxHeightSpec:
 
 @dataclass(frozen=True)
 class RobustnessSpec:
-    method: str  # the method whose cell is the nominal plan
+    level_methods: tuple[str, ...]  # per level of `noise`, the method whose cell is the nominal plan
     noise: tuple[str, ...]  # noise level names or paths
     seeds: tuple[int, ...]
     modes: tuple[str, ...]  # of ROBUSTNESS_MODES
@@ -123,6 +124,21 @@ class RobustnessSpec:
     def level_name(self, level: str) -> str:
         """A level's name in run file names: the file's stem."""
         return Path(level).stem
+
+    def method_for(self, level: str) -> str:
+        """The method whose plans the runs of `level` (as `noise` names it) start from."""
+        return self.level_methods[self.noise.index(level)]
+
+    @property
+    def methods(self) -> tuple[str, ...]:
+        """The distinct nominal methods, in the order of their levels."""
+        return tuple(dict.fromkeys(self.level_methods))
+
+    def method_record(self) -> str | dict[str, str]:
+        """As results.json records it: the one method, or {level name: method}."""
+        if len(self.methods) == 1:
+            return self.methods[0]
+        return {self.level_name(level): method for level, method in zip(self.noise, self.level_methods)}
 
 
 ROBUSTNESS_MODES = ("open_loop", "closed_loop")
@@ -342,8 +358,6 @@ def _method(entry: Any, index: int, file: Path) -> MethodSpec:
 def _robustness(entry: Any, file: Path, method_names: list[str]) -> RobustnessSpec:
     key = "robustness"
     entry = check_mapping(entry, file, key, {"method", "noise", "seeds", "modes"})
-    if entry.get("method") not in method_names:
-        raise ConfigError(file, f"{key}.method", f"one of {method_names}, got {entry.get('method')!r}")
     noise = entry.get("noise")
     if not isinstance(noise, list) or not noise or not all(isinstance(n, str) for n in noise):
         raise ConfigError(file, f"{key}.noise", f"a non-empty list of noise level names or files, got {noise!r}")
@@ -352,8 +366,21 @@ def _robustness(entry: Any, file: Path, method_names: list[str]) -> RobustnessSp
             resolve_noise_level(level)
         except ConfigError as error:
             raise ConfigError(file, f"{key}.noise[{i}]", error.expected) from None
-    if len({Path(n).stem for n in noise}) != len(noise):
+    names = [Path(n).stem for n in noise]
+    if len(set(names)) != len(noise):
         raise ConfigError(file, f"{key}.noise", f"levels with different names, got {noise!r}")
+    method = entry.get("method")
+    if isinstance(method, dict):  # a plan per level, e.g. one checked in that level's perturbed worlds
+        if set(method) != set(names):
+            raise ConfigError(file, f"{key}.method", f"a method for each of the levels {names} and no other, got {sorted(map(str, method))}")
+        level_methods = [method[n] for n in names]
+        for n, m in zip(names, level_methods):
+            if m not in method_names:
+                raise ConfigError(file, f"{key}.method.{n}", f"one of {method_names}, got {m!r}")
+    elif method in method_names:
+        level_methods = [method] * len(noise)
+    else:
+        raise ConfigError(file, f"{key}.method", f"one of {method_names}, or a mapping from each level to one, got {method!r}")
     seeds = entry.get("seeds", 10)
     if isinstance(seeds, int) and not isinstance(seeds, bool) and 1 <= seeds <= 1000:
         seeds = list(range(1, seeds + 1))
@@ -363,7 +390,7 @@ def _robustness(entry: Any, file: Path, method_names: list[str]) -> RobustnessSp
     modes = entry.get("modes", list(ROBUSTNESS_MODES))
     if not isinstance(modes, list) or not modes or any(m not in ROBUSTNESS_MODES for m in modes) or len(set(modes)) != len(modes):
         raise ConfigError(file, f"{key}.modes", f"a list of distinct modes among {list(ROBUSTNESS_MODES)}, got {modes!r}")
-    return RobustnessSpec(entry["method"], tuple(noise), tuple(seeds), tuple(modes))
+    return RobustnessSpec(tuple(level_methods), tuple(noise), tuple(seeds), tuple(modes))
 
 
 def load_suite(path: str | Path) -> Suite:
@@ -426,7 +453,8 @@ def load_suite(path: str | Path) -> Suite:
                 if (o.name, m.name) in cells and (o.name, m.budget_of) not in cells:
                     raise ConfigError(file, f"methods[{i}].budget.of", f"{m.budget_of!r} to run on {o.name!r} too")
     robustness = _robustness(document["robustness"], file, names) if "robustness" in document else None
-    if robustness is not None and not any(m == robustness.method for _, m in cells):
-        raise ConfigError(file, "robustness.method", f"a method that runs on some obstacle, got {robustness.method!r}")
+    for method in robustness.methods if robustness is not None else ():
+        if not any(m == method for _, m in cells):
+            raise ConfigError(file, "robustness.method", f"a method that runs on some obstacle, got {method!r}")
     return Suite(name, file, obstacles, methods, seeds, gifs, max_height, str(document.get("description", "")), tuple(cells),
                  robustness)
