@@ -383,3 +383,23 @@ def test_placed_postures_run_the_same_whatever_the_worlds_past(step_cfg, step_wo
     a.step(100)  # another past
     a.place_posture(moved, targets=moved_targets)
     assert np.array_equal(run(a, targets), traj_fresh)
+
+
+def test_noisy_dynamics_take_effect_at_the_next_placement_whatever_the_worlds_past(step_cfg):
+    """`quadclimb execute` builds the robot's World (which settles at nominal friction), applies a
+    level's friction, masses and torque caps, then places the start stance. The stance must
+    stand on contacts of the new friction: a World that walked about before it was placed runs
+    exactly the same. (Before session 15 the standing feet kept anchored contacts made with the
+    nominal friction until they were replaced, and every closed-loop run under noise began so.)"""
+    from quadclimb.scenarios import apply_world_noise, draw_world_noise, load_noise_level
+
+    noise = draw_world_noise(load_noise_level("mild"), 1, step_cfg)
+    trajectories = []
+    for past in (0, 60):
+        with World(step_cfg) as world:
+            start_targets = world.targets.copy()
+            run(world, perturbed_targets(start_targets, past, seed=5))
+            apply_world_noise(world, noise)
+            world.reset_to_start()
+            trajectories.append(run(world, perturbed_targets(world.targets, 120, seed=6)))
+    assert np.array_equal(trajectories[0], trajectories[1])

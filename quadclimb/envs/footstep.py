@@ -137,8 +137,9 @@ class FootstepClimbEnv(gym.Env[np.ndarray, np.int64]):
         self.render_mode = render_mode
         self.width, self.height = int(width), int(height)
         self.mdp = FootstepMDP(load_terrain(resolve_obstacle(obstacle)), resolve_params(params), settings)
-        # Placing the robot keeps the World's contact manifolds, so every reset starts from the
-        # freshly built World (as `quadclimb plan` does): the same root, whatever came before.
+        # Every reset starts from the freshly built World (as `quadclimb plan` does): the same
+        # root, whatever came before. (Placing the robot drops the World's contacts too, since
+        # session 15; the snapshot also brings back the build's friction and masses' contacts.)
         self._pristine = self.mdp.world.snapshot()
         self.action_space = spaces.Discrete(settings.n_actions)
         self.observation_space = box([_feature_bounds(n) for n in OBSERVATION_NAMES])

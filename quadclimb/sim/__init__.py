@@ -32,16 +32,21 @@ Determinism: `snapshot`/`restore` use PyBullet's in-memory saveState/restoreStat
 contact caches too, so a restored run is bit-identical to the first. Motor targets are not part of
 the saved state (DESIGN.md): `restore` re-issues the snapshot's targets. `compact_state` is the
 plain-array form for handing a state to another World (another process). Two worlds given the
-same compact state run bit-identically whatever their own histories (tested). PyBullet 3.2.7
-already drops a body's cached contacts when it is reset; `set_compact_state` also restores a
-contact-free state saved at build time first (6 us), so that does not rest on an implementation
-detail. The sending world's own continuation, which keeps its warm-started contact impulses, is
+same compact state run bit-identically whatever their own histories (tested). Resetting a body
+does not drop its cached contacts in PyBullet 3.2.7: a contact point with a friction anchor
+survives, with the friction it was made with, while it stays inside its friction cone. So
+`set_compact_state`, `place_posture` and everything built on it (`reset_to_start`,
+`place_stance`) first restore a contact-free state saved at build time (6 us). Without that, a
+start stance settled after a received state had run came out up to 1.3 mm off, and a robot given
+noisy friction after it had settled stood on contacts of the old friction (session 15). The
+sending world's own continuation, which keeps its warm-started contact impulses, is
 not part of this promise: over 300 wiggling control steps it drifted 7 mm / mrad apart (measured).
 
 Noise: the World adds none. Servo target noise is the caller's job (`lowlevel` draws it from its
 own `numpy.random.Generator` before `set_targets`), so everything here is deterministic given the
 calls made. Friction and body mass can be changed for a scenario with `set_friction` and
-`set_body_mass`; those are dynamics parameters, not state, so `restore` does not undo them.
+`set_body_mass`; those are dynamics parameters, not state, so `restore` does not undo them (but a
+restored snapshot's anchored contacts keep the friction of when it was saved).
 
 Units: SI (m, kg, s, rad, N m) throughout; PyBullet quaternions are (x, y, z, w).
 """
