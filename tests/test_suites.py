@@ -142,6 +142,9 @@ def test_a_killed_run_keeps_its_finished_cells(tmp_path: Path):
         (("replay_noise_seeds: 2", "robustness: {method: beam2, noise: [nosuch]}"), "robustness.noise[0]"),
         (("replay_noise_seeds: 2", "robustness: {method: {mild: beam2}, noise: [mild, hard]}"), "robustness.method"),
         (("replay_noise_seeds: 2", "robustness: {method: {mild: beam9}, noise: [mild]}"), "robustness.method.mild"),
+        (("- {obstacle: step4cm}\nmethods:\n  - {name: greedy, planner: greedy}\n  - {name: beam2, planner: beam, width: 2}\nreplay_noise_seeds: 2",
+          "- {obstacle: step4cm, methods: [greedy]}\nmethods:\n  - {name: greedy, planner: greedy}\n  - {name: beam2, planner: beam, width: 2}\n"
+          "robustness: {method: {mild: greedy, hard: beam2}, noise: [mild, hard]}"), "robustness.method.hard"),
         (("replay_noise_seeds: 2", "robustness: {method: beam2, noise: [mild], seeds: 0}"), "robustness.seeds"),
         (("replay_noise_seeds: 2", "robustness: {method: beam2, noise: [mild], modes: [sideways]}"), "robustness.modes"),
         (("replay_noise_seeds: 2", "robustness: {method: beam2, noise: [mild], budget: 3}"), "robustness.budget"),

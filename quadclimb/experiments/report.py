@@ -190,7 +190,8 @@ def write_report(out: Path) -> list[Path]:
         fig, ax = plt.subplots(figsize=(5, 3.2))
         levels = ["none"] + list(section["noise"])  # the noise-free climbs: the nominal plans
         methods = nominal_methods(section["method"])
-        nominal = [c["success"] for c in cells if c["method"] in methods]
+        nominal = [c["success"] for c in cells if c["method"] in methods]  # every level's plans
+        obstacles = {c["obstacle"] for c in cells if c["method"] in methods}
         # At `none` only the plans themselves (the planner's world): a closed-loop run at `none`
         # is not the plan (README, "Closed loop under noise"), so neither line starts there.
         ax.plot([0], [100 * sum(nominal) / max(1, len(nominal))], "D", color="grey", label="noise-free plans")
@@ -205,7 +206,7 @@ def write_report(out: Path) -> list[Path]:
         ax.set_ylabel("runs that climb (%)")
         ax.set_ylim(-5, 105)
         ax.legend(fontsize=8)
-        ax.set_title(f"{document['suite']}: success vs noise ({len(nominal)} obstacles)", fontsize=9)
+        ax.set_title(f"{document['suite']}: success vs noise ({len(obstacles)} obstacles)", fontsize=9)
         save(fig, "success_vs_noise.png")
 
     for c in cells + document.get("max_height", {}).get("cells", []):

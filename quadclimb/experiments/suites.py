@@ -453,8 +453,15 @@ def load_suite(path: str | Path) -> Suite:
                 if (o.name, m.name) in cells and (o.name, m.budget_of) not in cells:
                     raise ConfigError(file, f"methods[{i}].budget.of", f"{m.budget_of!r} to run on {o.name!r} too")
     robustness = _robustness(document["robustness"], file, names) if "robustness" in document else None
-    for method in robustness.methods if robustness is not None else ():
-        if not any(m == method for _, m in cells):
-            raise ConfigError(file, "robustness.method", f"a method that runs on some obstacle, got {method!r}")
+    if robustness is not None:
+        covered = {method: {o for o, m in cells if m == method} for method in robustness.methods}
+        for level, method in zip(robustness.noise, robustness.level_methods):
+            key = "robustness.method" if len(robustness.methods) == 1 else f"robustness.method.{robustness.level_name(level)}"
+            if not covered[method]:
+                raise ConfigError(file, key, f"a method that runs on some obstacle, got {method!r}")
+            # Each level's rates are over the same obstacles, so the levels compare.
+            if covered[method] != covered[robustness.level_methods[0]]:
+                raise ConfigError(file, key, f"a method that runs on the obstacles {robustness.level_methods[0]!r} runs on, "
+                                             f"got {method!r} on {sorted(covered[method])}")
     return Suite(name, file, obstacles, methods, seeds, gifs, max_height, str(document.get("description", "")), tuple(cells),
                  robustness)
