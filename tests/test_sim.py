@@ -12,6 +12,7 @@ import pytest
 from quadclimb import kinematics
 from quadclimb.config import terrain_config_from_dict
 from quadclimb.robot import load_robot
+from quadclimb.scenarios import apply_world_noise, draw_world_noise, load_noise_level
 from quadclimb.sim import Camera, CompactState, SimSettings, World
 
 STEP4 = {
@@ -391,8 +392,6 @@ def test_noisy_dynamics_take_effect_at_the_next_placement_whatever_the_worlds_pa
     stand on contacts of the new friction: a World that walked about before it was placed runs
     exactly the same. (Before session 15 the standing feet kept anchored contacts made with the
     nominal friction until they were replaced, and every closed-loop run under noise began so.)"""
-    from quadclimb.scenarios import apply_world_noise, draw_world_noise, load_noise_level
-
     noise = draw_world_noise(load_noise_level("mild"), 1, step_cfg)
     trajectories = []
     for past in (0, 60):
