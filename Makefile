@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: help setup demo lint test test-all bench clean lock check-install artifacts train-lowlevel labels value value-sweep eval-lowlevel plans reproduce robustness reproduce-exhaustive
+.PHONY: help setup demo lint test test-all bench clean lock check-install artifacts train-lowlevel labels value value-sweep eval-lowlevel plans reproduce robustness noise-ablation reproduce-exhaustive
 
 help:  ## list the targets
 	@grep -E '^[a-zA-Z_-]+:.*## ' $(MAKEFILE_LIST) | sed -E 's/:.*## /\t/' | expand -t 22
@@ -120,6 +120,11 @@ reproduce: $(STAMP)  ## the paper's experiments: suites paper, ablations, baseli
 # 1-10. Finished runs are kept: an interrupted run continues with the same command.
 robustness: $(STAMP)  ## climbs under noise, open vs closed loop -> results/robustness/ (~1 h on 2 cores when every closed-loop run is stale)
 	$(QC) bench-suite --suite configs/suites/robustness.yaml --workers 2
+
+# Which factor of `hard` breaks the closed loop: each factor alone (configs/noise/ablation/) on the
+# robustness suite's robust plans; runs kept under runs/noise-ablation/, table in its summary.md.
+noise-ablation: $(STAMP)  ## closed loop with one factor of hard noise at a time, 4 cm step, seeds 1-5 (~30 min on 2 cores, an estimate)
+	$(PY) scripts/noise_ablation.py --level hard --obstacles step4cm --seeds 5 --processes 2
 
 reproduce-exhaustive: $(STAMP)  ## the paper suite with the exhaustive planner (--no-screen) -> results/paper_exhaustive/ (make bench compares moves with results/paper)
 	$(QC) bench-suite --suite configs/suites/paper.yaml --workers 2 --no-screen --out results/paper_exhaustive

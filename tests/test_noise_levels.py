@@ -349,3 +349,46 @@ def test_state_estimate_has_the_level_sigmas(levels, step4):
     assert one.shape == (18,) and np.array_equal(one, estimate_state(levels["mild"], omega, noise.estimate_rng()))
     with pytest.raises(ValueError, match="18"):
         estimate_state(levels["mild"], omega[:12], rng)
+
+
+# ---------------------------------------------------------------------------------------------
+# The ablation levels (configs/noise/ablation/, scripts/noise_ablation.py)
+
+# Which NoiseLevel fields each ablation component keeps from its level.
+ABLATION_FIELDS = {
+    "servo": ("servo_noise_rad",),
+    "estimate": ("position_sigma_m", "orientation_sigma_deg", "joint_sigma_rad"),
+    "terrain": ("max_height_offset_m", "max_position_offset_m"),
+    "dynamics": ("friction_scale", "mass_scale", "torque_cap_scale"),
+}
+ALL_FIELDS = sum(ABLATION_FIELDS.values(), ())
+
+
+@pytest.mark.parametrize("level_name", ["mild", "hard"])
+@pytest.mark.parametrize("component", sorted(ABLATION_FIELDS))
+def test_an_ablation_level_is_its_level_with_one_factor_and_the_same_draws(levels, four_heights, level_name,
+                                                                            component):
+    level = levels[level_name]
+    ablation = load_noise_level(NOISE_DIR / "ablation" / f"{level_name}_{component}.yaml")
+    assert ablation.name == f"{level_name}_{component}"
+    for name in ALL_FIELDS:
+        value, full = getattr(ablation, name), getattr(level, name)
+        if name in ABLATION_FIELDS[component]:
+            assert value == full, name
+        elif name.endswith("_sigma_m") or name.endswith("_sigma_deg") or name.endswith("_sigma_rad"):
+            # Not 0: a sigma above 0 keeps the leg odometry of every noisy level running.
+            assert 0.0 < value <= 1e-9, name
+        else:
+            assert value in (0.0, (1.0, 1.0)), name
+    # The factor kept is drawn as the level draws it for the same seed; the others are nominal.
+    whole, alone = draw_world_noise(level, 7, four_heights), draw_world_noise(ablation, 7, four_heights)
+    draws = {"dynamics": ("foot_friction_scales", "link_mass_scales", "torque_cap_scales"),
+             "terrain": ("box_offsets_m",)}
+    for factor, names in draws.items():
+        for name in names:
+            if factor == component:
+                assert getattr(alone, name) == getattr(whole, name), name
+            else:
+                assert set(np.ravel(getattr(alone, name))) <= {0.0, 1.0}, name
+    for rng_of in (WorldNoise.servo_rng, WorldNoise.estimate_rng):  # the same streams, other scales
+        assert np.array_equal(rng_of(alone).normal(size=8), rng_of(whole).normal(size=8))
