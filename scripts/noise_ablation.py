@@ -23,16 +23,22 @@ from __future__ import annotations
 
 import argparse
 import json
-import shutil
 import subprocess
 import sys
 from collections import Counter
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
+from quadclimb.artifacts import atomic_write_text
+
 REPO = Path(__file__).resolve().parent.parent
 COMPONENTS = ("servo", "estimate", "terrain", "dynamics", "all")
 ROBUSTNESS = REPO / "results" / "robustness"
+
+
+def robust_plan(obstacle: str) -> Path:
+    """The robustness suite's robust plan of `obstacle` (what `make robustness` follows)."""
+    return ROBUSTNESS / "cells" / f"{obstacle}__robust10" / "plan.json"
 
 
 def noise_file(level: str, component: str) -> Path:
@@ -50,13 +56,13 @@ def finished_record(run_dir: Path) -> dict | None:
     return None if record["totals"].get("stop_reason") in (None, "running", "interrupted") else record
 
 
-def run_one(quadclimb: str, obstacle: str, level: str, component: str, seed: int, out: Path) -> dict:
+def run_one(obstacle: str, level: str, component: str, seed: int, out: Path) -> dict:
     run_dir = out / obstacle / component / f"seed{seed}"
     record = finished_record(run_dir)
     if record is None:
         run_dir.parent.mkdir(parents=True, exist_ok=True)
-        command = [quadclimb, "execute", "--obstacle", str(ROBUSTNESS / "terrains" / f"{obstacle}.yaml"),
-                   "--plan", str(ROBUSTNESS / "cells" / f"{obstacle}__robust10" / "plan.json"),
+        command = [sys.executable, "-m", "quadclimb.cli", "execute",
+                   "--obstacle", str(ROBUSTNESS / "terrains" / f"{obstacle}.yaml"), "--plan", str(robust_plan(obstacle)),
                    "--noise", str(noise_file(level, component)), "--seed", str(seed), "--workers", "1",
                    "--out", str(run_dir)]
         log = run_dir.parent / f"seed{seed}.log"
@@ -87,8 +93,8 @@ def summary(records: dict[tuple[str, str], list[dict]], level: str, obstacles: l
             climbs, runs = climbs + won, runs + len(group)
             kinds.update(r["failure_kind"] for r in group if not r["success"])
             for r in group:
-                moves += len(r["footsteps"])
-                slips += sum(step["status"] == "support_slip" for step in r["footsteps"])
+                moves += r["totals"]["footsteps"]
+                slips += r["totals"]["move_outcomes"].get("support_slip", 0)
         kind_text = ", ".join(f"{k} {n}" for k, n in kinds.most_common()) or "-"
         share = f"{100.0 * slips / moves:.1f}%" if moves else "-"
         lines.append(f"| {component} | " + " | ".join(cells) + f" | **{climbs}/{runs}** | {kind_text} | {share} |")
@@ -106,21 +112,17 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, default=REPO / "runs" / "noise-ablation")
     args = parser.parse_args(argv)
     for obstacle in args.obstacles:
-        if not (ROBUSTNESS / "cells" / f"{obstacle}__robust10" / "plan.json").exists():
-            parser.error(f"--obstacles: no robust plan at results/robustness/cells/{obstacle}__robust10/plan.json")
-    quadclimb = shutil.which("quadclimb", path=str(Path(sys.executable).parent)) or shutil.which("quadclimb")
-    if quadclimb is None:
-        parser.error("the quadclimb command is not installed beside this Python (make setup)")
+        if not robust_plan(obstacle).exists():
+            parser.error(f"--obstacles: no robust plan at {robust_plan(obstacle).relative_to(REPO)}")
     out = args.out / args.level
     jobs = [(o, c, s) for o in args.obstacles for c in args.components for s in range(1, args.seeds + 1)]
     records: dict[tuple[str, str], list[dict]] = {(o, c): [] for o in args.obstacles for c in args.components}
     with ThreadPoolExecutor(max_workers=max(1, args.processes)) as pool:
-        futures = {(o, c, s): pool.submit(run_one, quadclimb, o, args.level, c, s, out) for o, c, s in jobs}
+        futures = {(o, c, s): pool.submit(run_one, o, args.level, c, s, out) for o, c, s in jobs}
         for (obstacle, component, _seed), future in futures.items():
             records[(obstacle, component)].append(future.result())
     text = summary(records, args.level, args.obstacles, args.components)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "summary.md").write_text(text)
+    atomic_write_text(out / "summary.md", text)
     print(text)
     return 0
 

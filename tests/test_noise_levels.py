@@ -375,7 +375,7 @@ def test_an_ablation_level_is_its_level_with_one_factor_and_the_same_draws(level
         value, full = getattr(ablation, name), getattr(level, name)
         if name in ABLATION_FIELDS[component]:
             assert value == full, name
-        elif name.endswith("_sigma_m") or name.endswith("_sigma_deg") or name.endswith("_sigma_rad"):
+        elif name in ABLATION_FIELDS["estimate"]:
             # Not 0: a sigma above 0 keeps the leg odometry of every noisy level running.
             assert 0.0 < value <= 1e-9, name
         else:
