@@ -44,6 +44,7 @@ from quadclimb.cli_options import (
     PerturbedWorldsOption,
     QuietOption,
     RayAddressOption,
+    ScenarioNoiseOption,
     SurfaceDistanceOption,
     WorkersOption,
 )
@@ -64,6 +65,7 @@ from quadclimb.media import MediaDependencyError, render_start_pose
 from quadclimb.parallel import Executor, make_executor
 from quadclimb.progress import progress_bars
 from quadclimb.resources import configs_dir, repo_relative
+from quadclimb.scenarios import load_noise_level
 from quadclimb.schema import ConfigError
 
 app = typer.Typer(
@@ -236,6 +238,7 @@ def train_lowlevel(
         Optional[float], typer.Option(help="Override the initial file's pitch term (DESIGN.md deviation; 0 = paper).", min=0.0)
     ] = None,
     surface_distance: SurfaceDistanceOption = None,
+    scenario_noise: ScenarioNoiseOption = None,
     quiet: QuietOption = False,
 ) -> None:
     """PEGASUS policy search over the 20 low-level parameters (paper section III-A).
@@ -268,6 +271,7 @@ def train_lowlevel(
                 executor=executor,
                 command=_command_line(ctx, executor),
                 on_rollouts=rollouts,
+                scenario_noise=scenario_noise,
             )
     typer.echo(f"objective {state.objective:.4f}, moves reached {100 * state.success_rate:.1f}% after {state.iteration} iterations")
     typer.echo(f"wrote {out}, {run.curve_csv}, {run.curve_png}")
@@ -286,12 +290,14 @@ def eval_lowlevel(
     pitch_weight: Annotated[Optional[float], typer.Option(help="Override the file's pitch term.", min=0.0)] = None,
     surface_distance: SurfaceDistanceOption = None,
     min_success: Annotated[float, typer.Option(help="Exit 1 when the fraction of moves reached is below this.", min=0.0, max=1.0)] = 0.0,
+    scenario_noise: ScenarioNoiseOption = None,
     quiet: QuietOption = False,
 ) -> None:
     """Success rate and mean reward of a parameter file on a task set; exit 1 below --min-success."""
     chosen = params or _default_params()
     with interruptible("nothing to keep (eval-lowlevel writes no file); rerun it"), bad_input_exits():
         task_list = load_tasks(tasks)
+        level = None if scenario_noise is None else load_noise_level(scenario_noise)
         controller_params = (
             load_params(chosen)
             .with_pitch_weight(pitch_weight)
@@ -299,9 +305,10 @@ def eval_lowlevel(
         )
         with progress_bars(quiet) as bars, _executor(ctx, workers, backend, ray_address) as executor:
             rollouts = bars.add("rollouts", total=len(task_list) * scenarios)
-            summary = evaluate_params(controller_params, task_list, scenarios, seed, executor, progress=rollouts)
+            summary = evaluate_params(controller_params, task_list, scenarios, seed, executor, rollouts, level)
+    in_worlds = "" if level is None else f" in the worlds of noise level {level.name}"
     typer.echo(
-        f"params {chosen} (pitch_weight {controller_params.pitch_weight:g}, surface distance {controller_params.surface_distance}) on {tasks}: {summary.tasks} tasks x {summary.scenarios} scenarios"
+        f"params {chosen} (pitch_weight {controller_params.pitch_weight:g}, surface distance {controller_params.surface_distance}) on {tasks}: {summary.tasks} tasks x {summary.scenarios} scenarios{in_worlds}"
     )
     typer.echo(f"reached {100 * summary.success_rate:.1f}%  mean reward {summary.mean_reward:.3f}  {summary.by_status}")
     for name, (reached, total) in summary.by_obstacle.items():

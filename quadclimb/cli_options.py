@@ -134,6 +134,13 @@ PerturbedNoiseOption = Annotated[
                  help="Noise level (a name or file) whose friction, mass, torque-cap and servo-noise draws make the "
                  "perturbed worlds (default mild)."),
 ]
+ScenarioNoiseOption = Annotated[
+    Optional[str],
+    typer.Option("--scenario-noise",
+                 help="Draw the PEGASUS scenarios after the first (which stays noise-free) in the worlds of this noise "
+                 "level (a name or file): its per-foot friction, link masses, torque caps and servo noise (default: "
+                 "the built-in model: terrain friction, body mass, 2 mrad servo noise)."),
+]
 QuietOption = Annotated[
     bool,
     typer.Option("--quiet", "-q", help="No progress bar on stderr (there is none when stderr is not a terminal)."),

@@ -16,6 +16,14 @@ replay all draw it with `draw_scenario` and put it into a World with `apply_scen
   starts from the plan's recorded state).
 The same seed gives the same scenario, whatever process draws it.
 
+A scenario may instead carry a noise level (`make_scenarios(..., level=)`, `train-lowlevel
+--scenario-noise`): then its dynamics are the level's draw for the scenario's seed
+(`draw_world_noise`: per-foot friction, every link's mass, every servo's torque cap, put into a
+world of its own by `rollout.WorldPool`), its servo noise is the level's, and its start posture
+is perturbed as above. The level's terrain error and state-estimate noise are not in it: a
+single-foot task's goal and the controller's map are the terrain file's, and the controller reads
+the true state, as in the planner's world.
+
 Noise levels (DESIGN.md "Noise, and the world the robot meets"; `configs/noise/{none,mild,hard}.yaml`,
 format in docs/noise_levels.md): the world the robot meets, which the planner never sees.
 `load_noise_level` reads a `NoiseLevel`; `draw_world_noise` freezes every random factor of one
@@ -80,13 +88,16 @@ class NoiseModel:
 @dataclass(frozen=True)
 class Scenario:
     """One frozen draw of the simulator's randomness. `seed` also seeds the per-step servo noise
-    of the move itself (`rng()`, passed to `move_foot` as its Generator)."""
+    of the move itself (`rng()`, passed to `move_foot` as its Generator). With `noise_level` set,
+    the world's dynamics are that level's draw for `seed` (`draw_world_noise`) and
+    `friction_scale` and `mass_scale` are 1 (module docstring)."""
 
     seed: int
     servo_noise_std: float
     friction_scale: float
     joint_perturbation: tuple[float, ...]  # 12 rad
     mass_scale: float
+    noise_level: NoiseLevel | None = None
 
     def rng(self) -> np.random.Generator:
         return np.random.default_rng(np.random.SeedSequence([self.seed, 1]))
@@ -113,20 +124,46 @@ def draw_scenario(seed: int, noise: NoiseModel = NoiseModel()) -> Scenario:
     )
 
 
-def make_scenarios(seed: int, count: int, noise: NoiseModel = NoiseModel()) -> list[Scenario]:
+def draw_level_scenario(seed: int, level: NoiseLevel, noise: NoiseModel = NoiseModel()) -> Scenario:
+    """The scenario of `seed` in the worlds of a noise level: the level's dynamics draw for
+    `seed` (applied by `rollout.WorldPool`) and servo noise, and the start posture perturbed as
+    `draw_scenario(seed, noise)` perturbs it."""
+    drawn = draw_scenario(seed, noise)
+    return Scenario(
+        seed=seed,
+        servo_noise_std=level.servo_noise_rad,
+        friction_scale=1.0,
+        joint_perturbation=drawn.joint_perturbation,
+        mass_scale=1.0,
+        noise_level=level,
+    )
+
+
+def make_scenarios(
+    seed: int, count: int, noise: NoiseModel = NoiseModel(), level: NoiseLevel | None = None
+) -> list[Scenario]:
     """`count` scenarios from one seed. Scenario 0 is always noise-free, so a search also keeps
-    the nominal simulator in view."""
+    the nominal simulator in view; the others are `draw_scenario`'s, or with `level` the noise
+    level's (`draw_level_scenario`) from the same seeds."""
     scenarios = []
     for k in range(count):
         scenario_seed = int(np.random.SeedSequence([seed, k]).generate_state(1)[0])
-        scenarios.append(nominal_scenario(scenario_seed) if k == 0 else draw_scenario(scenario_seed, noise))
+        if k == 0:
+            scenarios.append(nominal_scenario(scenario_seed))
+        elif level is None:
+            scenarios.append(draw_scenario(scenario_seed, noise))
+        else:
+            scenarios.append(draw_level_scenario(scenario_seed, level, noise))
     return scenarios
 
 
 def apply_scenario(world: World, scenario: Scenario) -> None:
     """Put the scenario's dynamics parameters into `world`: the terrain friction scaled once (the
     feet and other links keep their nominal coefficients) and the body mass. These are not part
-    of a saved state, so call it before every rollout, after or before a restore alike."""
+    of a saved state, so call it before every rollout, after or before a restore alike. A
+    scenario of a noise level goes into a world of its own instead (`apply_level_scenario`)."""
+    if scenario.noise_level is not None:
+        raise ValueError("a scenario of a noise level is put into its own world with apply_level_scenario")
     world.set_friction(
         foot=world.settings.foot_friction,
         terrain=world.cfg.friction * scenario.friction_scale,
@@ -353,6 +390,15 @@ def apply_world_noise(world: World, noise: WorldNoise) -> None:
     world.set_friction(terrain=world.cfg.friction, links=settings.link_friction * noise.link_friction_scale)
     world.set_link_mass_scales(noise.link_mass_scales)
     world.set_servo_forces([settings.servo_force * k for k in noise.torque_cap_scales])
+
+
+def apply_level_scenario(world: World, scenario: Scenario) -> None:
+    """Put a noise level scenario's dynamics into a freshly built `world` that serves this
+    scenario only: the level's draw for the scenario's seed (`apply_world_noise`; the terrain
+    stays the file's, so the box offsets drawn are not used)."""
+    if scenario.noise_level is None:
+        raise ValueError("apply_level_scenario needs a scenario of a noise level (make_scenarios(..., level=))")
+    apply_world_noise(world, draw_world_noise(scenario.noise_level, scenario.seed, world.cfg, world.robot))
 
 
 def perturbed_terrain(terrain: TerrainConfig, noise: WorldNoise) -> TerrainConfig:

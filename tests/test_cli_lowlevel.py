@@ -192,6 +192,26 @@ def test_bad_parameter_files_exit_2_with_one_line(tmp_path: Path):
     assert result.exit_code == 2 and "rho3" in one_line_error(result)
 
 
+def test_scenario_noise_is_recorded_by_train_and_named_by_eval_and_a_bad_level_exits_2(tmp_path: Path):
+    tasks = tmp_path / "tasks.yaml"
+    tasks.write_text(ONE_TASK)
+    out = tmp_path / "trained.yaml"
+    args = ["train-lowlevel", "--tasks", str(tasks), "--scenarios", "2", "--iterations", "0", "--workers", "1"]
+    result = runner.invoke(app, [*args, "--scenario-noise", "hard", "-o", str(out)])
+    assert result.exit_code == 0, result.output
+    _, prov = read_params_artifact(out)
+    assert prov["configs"]["scenario_noise"]["path"] == "configs/noise/hard.yaml"
+    assert "--scenario-noise hard" in prov["command"]
+    evaluated = runner.invoke(app, eval_args(tasks, "--workers", "1", "--scenarios", "2", "--scenario-noise", "mild"))
+    assert evaluated.exit_code == 0, evaluated.output
+    assert "in the worlds of noise level mild" in evaluated.stdout
+    for command in (args + ["-o", str(tmp_path / "bad.yaml")], eval_args(tasks, "--workers", "1")):
+        bad = runner.invoke(app, [*command, "--scenario-noise", "stormy"])
+        assert bad.exit_code == 2, bad.output
+        assert "stormy" in one_line_error(bad)
+    assert not (tmp_path / "bad.yaml").exists()
+
+
 def test_move_prints_outcome_and_renders_gif(tmp_path: Path):
     gif = tmp_path / "move.gif"
     result = runner.invoke(

@@ -11,10 +11,11 @@ import pytest
 from quadclimb.artifacts import ArtifactError
 from quadclimb.lowlevel.params import DEFAULT_INITIAL, read_params_artifact, save_params
 from quadclimb.lowlevel.policy_search import Coordinates, SearchSettings, hill_climb
+from quadclimb.lowlevel.rollout import WorldPool, run_task_move
 from quadclimb.lowlevel.tasks import load_tasks
 from quadclimb.lowlevel.training import TrainingRun, train
 from quadclimb.parallel import ProcessExecutor, SerialExecutor
-from quadclimb.scenarios import make_scenarios
+from quadclimb.scenarios import draw_world_noise, load_noise_level, make_scenarios
 
 TINY_TASKS = """\
 schema_version: 1
@@ -47,6 +48,40 @@ def test_scenarios_are_frozen_by_their_seed():
     assert len({s.seed for s in a}) == 4
     # the per-move noise stream is part of the scenario too
     assert np.array_equal(a[1].rng().normal(size=5), b[1].rng().normal(size=5))
+
+
+def test_scenarios_of_a_noise_level_keep_the_seeds_and_postures_and_take_the_levels_servo_noise():
+    hard = load_noise_level("hard")
+    plain, level = make_scenarios(3, 4), make_scenarios(3, 4, level=hard)
+    assert level == make_scenarios(3, 4, level=hard)
+    assert level[0] == plain[0] and level[0].noise_level is None  # scenario 0 stays noise-free
+    for p, s in zip(plain[1:], level[1:]):
+        assert s.seed == p.seed and s.joint_perturbation == p.joint_perturbation
+        assert s.noise_level == hard and s.servo_noise_std == hard.servo_noise_rad
+        assert s.friction_scale == 1.0 and s.mass_scale == 1.0  # the level's draw sets the dynamics
+
+
+def test_a_noise_level_scenario_runs_in_a_world_of_its_own_with_that_draw(tiny_tasks: Path):
+    """The level's draw is in the rollout's world, and the plain world of the same terrain never
+    carries it: a plain rollout is bit-identical before and after a level rollout in one pool."""
+    hard = load_noise_level("hard")
+    task = load_tasks(tiny_tasks)[0]
+    plain = make_scenarios(1, 2)[1]
+    in_hard = make_scenarios(1, 2, level=hard)[1]
+    with WorldPool() as pool:
+        before = run_task_move(pool, task, DEFAULT_INITIAL, plain)
+        world = pool.start(task, in_hard)
+        draw = draw_world_noise(hard, in_hard.seed, world.cfg, world.robot)
+        assert np.allclose(world.foot_frictions, [world.settings.foot_friction * k for k in draw.foot_friction_scales])
+        assert np.allclose(world.servo_forces, [world.settings.servo_force * k for k in draw.torque_cap_scales])
+        assert world is not pool.world(task.obstacle)
+        in_level = run_task_move(pool, task, DEFAULT_INITIAL, in_hard)
+        after = run_task_move(pool, task, DEFAULT_INITIAL, plain)
+        nominal_world = pool.world(task.obstacle)
+        assert np.allclose(nominal_world.foot_frictions, nominal_world.settings.foot_friction)
+        assert np.allclose(nominal_world.servo_forces, nominal_world.settings.servo_force)
+    assert after.reward.total == before.reward.total and after.duration == before.duration
+    assert in_level.reward.total != before.reward.total
 
 
 def test_coordinates_round_trip_within_bounds():
@@ -113,6 +148,17 @@ def test_resume_refuses_a_checkpoint_of_another_search(tiny_tasks: Path, initial
         train(tiny_tasks, initial_file, out, scenarios=1, seed=3, workers=1, settings=one, resume=True)
     with pytest.raises(ArtifactError, match="checkpoint"):
         train(tiny_tasks, initial_file, tmp_path / "none.yaml", scenarios=1, seed=2, workers=1, settings=one, resume=True)
+    # A search in a noise level's worlds is another search, whichever way round.
+    with pytest.raises(ArtifactError, match="fingerprint.scenario_noise_sha256"):
+        train(tiny_tasks, initial_file, out, scenarios=1, seed=2, workers=1, settings=one, resume=True, scenario_noise="hard")
+    in_hard = tmp_path / "hard.yaml"
+    train(tiny_tasks, initial_file, in_hard, scenarios=2, seed=2, workers=1, settings=one, scenario_noise="hard")
+    with pytest.raises(ArtifactError, match="fingerprint.scenario_noise_sha256"):
+        train(tiny_tasks, initial_file, in_hard, scenarios=2, seed=2, workers=1, settings=one, resume=True, scenario_noise="mild")
+    with pytest.raises(ArtifactError, match="fingerprint"):
+        train(tiny_tasks, initial_file, in_hard, scenarios=2, seed=2, workers=1, settings=one, resume=True)
+    resumed = train(tiny_tasks, initial_file, in_hard, scenarios=2, seed=2, workers=1, settings=one, resume=True, scenario_noise="hard")
+    assert resumed.iteration == 1
 
 
 def live_processes_in_group(pgid: int, wait_s: float = 10.0) -> list[str]:

@@ -181,7 +181,8 @@ def test_each_level_can_start_from_its_own_methods_plans(course, tmp_path: Path)
     suite = tmp_path / "suite.yaml"
     suite.write_text(SUITE.format(terrain=course["terrain_path"])
                      .replace("  - {name: beam1, planner: beam, width: 1}",
-                              "  - {name: beam1, planner: beam, width: 1}\n  - {name: beam1_mild, planner: beam, width: 1}")
+                              "  - {name: beam1, planner: beam, width: 1}\n"
+                              "  - {name: beam1_mild, planner: beam, width: 1, params: lowlevel_initial}")
                      .replace("method: beam1, noise: [none], seeds: [1], modes: [open_loop, closed_loop]",
                               "method: {none: beam1, mild: beam1_mild}, noise: [none, mild], seeds: [1], modes: [open_loop]"))
     spec = load_suite(suite).robustness
@@ -199,6 +200,11 @@ def test_each_level_can_start_from_its_own_methods_plans(course, tmp_path: Path)
     assert rb.run_file(cell_dir(run.out, "flat_short", "beam1_mild"), "mild", "open_loop", 1).is_file()
     assert not rb.run_file(cell_dir(run.out, "flat_short", "beam1"), "mild", "open_loop", 1).exists()
     assert section["method"] == {"none": "beam1", "mild": "beam1_mild"}
+    # Each level's runs are keyed by (and would execute with) their method's own controller.
+    recorded = {r["noise"]: json.loads(rb.run_file(cell_dir(run.out, "flat_short", m), r["noise"], "open_loop", 1).read_text())
+                for r, m in zip(section["runs"], ("beam1", "beam1_mild"))}
+    assert recorded["none"]["inputs"]["params"] == load_params(PARAMS).to_record()
+    assert recorded["mild"]["inputs"]["params"] == load_params(configs_dir() / "params" / "lowlevel_initial.yaml").to_record()
 
     from quadclimb.experiments.report import robustness_markdown
     assert "(beam1 at none, beam1_mild at mild nominal plans" in "\n".join(robustness_markdown(section))

@@ -24,6 +24,7 @@ from quadclimb.experiments.suites import (
     load_suite,
     step_terrain,
 )
+from quadclimb.lowlevel.params import load_params
 from quadclimb.parallel import SerialExecutor
 from quadclimb.schema import ConfigError
 
@@ -156,6 +157,9 @@ def test_a_killed_run_keeps_its_finished_cells(tmp_path: Path):
         (("width: 2}", "width: 2, perturbed_worlds: -1}"), "methods[1].perturbed_worlds"),
         (("width: 2}", "width: 2, perturbed_worlds: 1.5}"), "methods[1].perturbed_worlds"),
         (("width: 2}", "width: 2, perturbed_noise: nosuch}"), "methods[1].perturbed_noise"),
+        (("width: 2}", "width: 2, params: nosuch}"), "methods[1].params"),
+        (("width: 2}", "width: 2, params: 3}"), "methods[1].params"),
+        (("width: 2}", "width: 2, params: value}"), "methods[1].params"),  # a value file, not parameters
     ],
 )
 def test_bad_suite_files_exit_2_with_one_line(tmp_path: Path, change, key):
@@ -243,6 +247,26 @@ def test_changed_parameters_make_every_cell_stale(tmp_path: Path):
     retrained = SuiteRun(run.suite, run.out, SerialExecutor(), params_path=DEFAULT_INITIAL_PARAMS)
     assert all(retrained.load_cell(o, m) is None for o, m in run.suite.cells)
     assert set(retrained.stale.values()) == {"params changed"}
+
+
+def test_a_methods_own_parameters_key_its_cells_and_only_its_own(tmp_path: Path):
+    """`params:` names another low-level parameter file: cells of that method record (and are
+    keyed by) its parameters, the other methods' keep the suite run's."""
+    from quadclimb.cli import DEFAULT_INITIAL_PARAMS
+
+    run = finished_tiny(tmp_path)
+    text = run.suite.path.read_text().replace("width: 2}", "width: 2, params: lowlevel_initial}")
+    assert text != run.suite.path.read_text()
+    own = tmp_path / "own.yaml"
+    own.write_text(text)
+    suite = load_suite(own)
+    method = next(m for m in suite.methods if m.params is not None)
+    again = SuiteRun(suite, run.out, SerialExecutor())
+    assert again.params_for(method)[0] == DEFAULT_INITIAL_PARAMS.resolve()
+    assert again.inputs(suite.cells[0][0], method.name)["params"] == load_params(DEFAULT_INITIAL_PARAMS).to_record()
+    stale = {key for key in suite.cells if again.load_cell(*key) is None}
+    assert stale == {key for key in suite.cells if key[1] == method.name}
+    assert set(again.stale.values()) == {"method, params changed"}
 
 
 def test_planner_settings_version_and_value_key_a_cell(tmp_path: Path, monkeypatch: pytest.MonkeyPatch):

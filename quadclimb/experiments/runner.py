@@ -35,7 +35,7 @@ from quadclimb.artifacts import atomic_write_text, provenance, sha256_file
 from quadclimb.baselines.rrt import RRTSettings, rrt_plan
 from quadclimb.config import dump_terrain, load_terrain
 from quadclimb.experiments import robustness as rb
-from quadclimb.experiments.suites import MethodSpec, ObstacleSpec, Suite, step_terrain
+from quadclimb.experiments.suites import MethodSpec, ObstacleSpec, Suite, method_params_path, step_terrain
 from quadclimb.highlevel.commands import run_fit_value, with_margins
 from quadclimb.highlevel.features import FEATURE_NAMES
 from quadclimb.highlevel.mdp import PlannerSettings, failure_kinds
@@ -43,7 +43,7 @@ from quadclimb.highlevel.plan_io import check_terrain, load_plan, write_plan
 from quadclimb.highlevel.planner import plan_footsteps
 from quadclimb.highlevel.replay import render_plan_gif, replay
 from quadclimb.highlevel.value import ValueFitError, load_value
-from quadclimb.lowlevel.params import load_params
+from quadclimb.lowlevel.params import ControllerParams, load_params
 from quadclimb.robot import PACKAGE_ROOT, load_robot, nominal_stance
 from quadclimb.schema import ConfigError, read_data_file
 from quadclimb.sim import SimSettings
@@ -89,6 +89,7 @@ class SuiteRun:
         self.on_cell = on_cell  # on_cell(cells done, cells in the suite), after each cell (progress bars)
         self.params_path = Path(params_path)
         self.params = load_params(self.params_path)
+        self._method_params: dict[str, tuple[Path, ControllerParams]] = {}
         self.recomputed: list[tuple[str, str]] = []  # cells this run computed (not loaded)
         self.robustness_runs: list[dict[str, Any]] = []  # after `run`, with a robustness section
         self.stale: dict[tuple[str, str], str] = {}  # cells found stale, and why
@@ -131,6 +132,16 @@ class SuiteRun:
         labels = read_data_file(path).get("provenance", {}).get("configs", {}).get("labels", {})
         return labels.get("sha256") != sha256_file(SHIPPED_LABELS)
 
+    def params_for(self, method: MethodSpec) -> tuple[Path, ControllerParams]:
+        """The low-level parameter file `method` plans and executes with, and its parameters:
+        the method's own `params:`, else the suite run's."""
+        if method.params is None:
+            return self.params_path, self.params
+        if method.name not in self._method_params:
+            path = method_params_path(method.params, self.suite.path)
+            self._method_params[method.name] = (path, load_params(path))
+        return self._method_params[method.name]
+
     # -- cells ----------------------------------------------------------------------------
     def inputs(self, obstacle: str, method_name: str) -> dict[str, Any]:
         """Everything that decides a cell's result, as plain data (compared with a finished
@@ -141,7 +152,7 @@ class SuiteRun:
         inputs: dict[str, Any] = {
             "terrain_sha256": sha256_file(self.terrain_path(spec)),
             "method": _method_dict(method),
-            "params": self.params.to_record(),
+            "params": self.params_for(method)[1].to_record(),
             "planner_settings": json.loads(json.dumps(asdict(self.settings_for(method)))),
             "replay_noise_seeds": self.suite.replay_noise_seeds,
             "package_version": __version__,
@@ -202,6 +213,7 @@ class SuiteRun:
         value_path = self.value_path(method)
         directory = cell_dir(self.out, obstacle, method_name)
         settings = self.settings_for(method)
+        params_path, params = self.params_for(method)
         extra: dict[str, Any] = {}
         start = time.perf_counter()
         if method.planner == "rrt":
@@ -209,7 +221,7 @@ class SuiteRun:
             if budget is None:
                 reference = done[(obstacle, method.budget_of)]
                 budget = method.budget_factor * reference["planning_wall_s"]
-            rrt = rrt_plan(terrain, self.params, self.executor, RRTSettings(budget_s=budget, max_expansions=10**9), settings)
+            rrt = rrt_plan(terrain, params, self.executor, RRTSettings(budget_s=budget, max_expansions=10**9), settings)
             result = rrt.plan
             extra = {"budget_s": budget, "time_to_goal_s": rrt.time_to_goal_s, "rrt_tree_size": rrt.tree_size,
                      "rrt_expansions": rrt.expansions, "best_cg_x": rrt.best_cg_x, "stop_reason": rrt.stop_reason}
@@ -217,14 +229,14 @@ class SuiteRun:
         else:
             fit = load_value(value_path, FEATURE_NAMES)
             settings = replace(settings, gamma=fit.gamma)  # search with the value's own discount
-            result = plan_footsteps(terrain, self.params, fit.value, self.executor, width=method.width, settings=settings,
+            result = plan_footsteps(terrain, params, fit.value, self.executor, width=method.width, settings=settings,
                                     greedy=method.planner == "greedy", fallback_width=method.fallback_width)
             moves = result.moves_simulated
             extra = {"stop_reason": result.search.stop_reason, "widths_searched": list(result.widths_searched)}
         wall = time.perf_counter() - start
         command = f"quadclimb bench-suite --suite {self.suite.path} (cell {obstacle} x {method_name})"
-        prov = provenance(command=command, seed=None, configs={"obstacle": terrain_path, "params": self.params_path, "value": value_path})
-        plan_json = write_plan(result, directory, terrain, self.params, prov, SimSettings())
+        prov = provenance(command=command, seed=None, configs={"obstacle": terrain_path, "params": params_path, "value": value_path})
+        plan_json = write_plan(result, directory, terrain, params, prov, SimSettings())
         cell = {
             "obstacle": obstacle,
             "family": spec.family,
@@ -314,20 +326,21 @@ class SuiteRun:
             directory = cell_dir(self.out, obstacle, method)
             plan_json = directory / "plan.json"
             value_path = self.value_path(self.suite.method(method))
+            params_path, params = self.params_for(self.suite.method(method))
             for level in spec.noise:
                 if spec.method_for(level) != method:
                     continue
                 for mode in spec.modes:
                     for seed in spec.seeds:
                         path = rb.run_file(directory, spec.level_name(level), mode, seed)
-                        inputs = rb.run_inputs(plan_json, level, seed, mode, self.params.to_record(), value_path)
+                        inputs = rb.run_inputs(plan_json, level, seed, mode, params.to_record(), value_path)
                         record, why = (None, "--fresh") if self.fresh else rb.load_run(path, inputs)
                         if why:
                             stale[why] += 1
                         runs.append(record)
                         if record is None:
                             jobs.append((len(runs) - 1, rb.RunJob(obstacle, done[(obstacle, method)]["family"], level, seed, mode,
-                                                                  str(plan_json), str(self.params_path), str(value_path),
+                                                                  str(plan_json), str(params_path), str(value_path),
                                                                   str(path), inputs)))
         # A level's runs before the next level's (the order changes no record): a sitting that is
         # interrupted leaves whole levels done, which the tables can be read by.
@@ -424,7 +437,7 @@ def describe(cell: dict[str, Any]) -> str:
 
 def _method_dict(method: MethodSpec) -> dict[str, Any]:
     plain = json.loads(json.dumps(asdict(method)))
-    for later in ("fallback_width", "clearance_m", "edge_clearance_m", "perturbed_worlds", "perturbed_noise"):
+    for later in ("fallback_width", "clearance_m", "edge_clearance_m", "perturbed_worlds", "perturbed_noise", "params"):
         if plain[later] is None:
             del plain[later]  # as cells recorded methods before the option existed
     return plain

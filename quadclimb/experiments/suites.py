@@ -18,6 +18,7 @@ methods:
   - {name: beam10w30, planner: beam, width: 10, fallback_width: 30}   # width 30 if 10 dead-ends
   - {name: robust, planner: beam, width: 10, clearance_m: 0.005, edge_clearance_m: 0.012}   # margins
   - {name: beam2_beta0, planner: beam, width: 2, value: {method: qp, beta: 0}}
+  - {name: beam10_hard, planner: beam, params: lowlevel_hard}  # another low-level controller
   - {name: greedy, planner: greedy}
   - {name: rrt, planner: rrt, budget: {factor: 10, of: beam10}}   # wall budget = 10 x that cell's
 replay_noise_seeds: 10            # open-loop replays under noise per successful plan
@@ -33,7 +34,10 @@ robustness:                       # optional (issue 12; experiments/robustness.p
 
 `value:` refits eq. 10 on the shipped labels (`configs/labels/step2_6cm.yaml`) with the shipped
 value's alpha and gamma and the given method (`qp` with any beta, `bellman`, `td` with step size
-`lr`); the weights are saved with the results. Every error is one `ConfigError` line.
+`lr`); the weights are saved with the results. `params:` plans (and executes, in `robustness:`)
+with another low-level parameter file: a path relative to the suite file, or the name of a file
+in `configs/params/` (default: the suite run's, the shipped `lowlevel.yaml`). Every error is one
+`ConfigError` line.
 """
 
 from __future__ import annotations
@@ -43,7 +47,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from quadclimb.config import load_terrain, resolve_noise_level, resolve_obstacle
+from quadclimb.artifacts import ArtifactError
+from quadclimb.config import load_terrain, resolve_noise_level, resolve_obstacle, resolve_shipped_file
+from quadclimb.lowlevel.params import load_params
+from quadclimb.resources import configs_dir
 from quadclimb.scenarios import load_noise_level
 from quadclimb.schema import ConfigError, check_mapping, check_number, read_yaml_file
 
@@ -104,6 +111,7 @@ class MethodSpec:
     budget_factor: float = 10.0  # rrt: wall budget = factor x the reference cell's planning time
     budget_of: str | None = None  # rrt: the method whose cell on the same obstacle is the reference
     budget_s: float | None = None  # rrt: or a fixed budget
+    params: str | None = None  # a low-level parameter file as the suite names it (`method_params_path`)
 
 
 @dataclass(frozen=True)
@@ -298,10 +306,21 @@ def _obstacles(entry: Any, index: int, file: Path) -> list[ObstacleSpec]:
     return [ObstacleSpec(s.terrain["name"], s.family, s.parameters, s.terrain, methods=s.methods) for s in specs]
 
 
+def method_params_path(params: str, suite_file: Path) -> Path:
+    """The low-level parameter file a method's `params:` names: a path relative to the suite
+    file, else the name of a file in `configs/params/` (`lowlevel_hard` or `lowlevel_hard.yaml`).
+    Raises ConfigError(params, "params", ...) listing the shipped files when neither exists."""
+    beside = suite_file.parent / params
+    if beside.is_file():
+        return beside.resolve()
+    return resolve_shipped_file(params, configs_dir() / "params", "params", "low-level parameter file",
+                                "shipped parameter file name")
+
+
 def _method(entry: Any, index: int, file: Path) -> MethodSpec:
     key = f"methods[{index}]"
     entry = check_mapping(entry, file, key, {"name", "planner", "width", "fallback_width", "value", "budget", "clearance_m",
-                                             "edge_clearance_m", "perturbed_worlds", "perturbed_noise"})
+                                             "edge_clearance_m", "perturbed_worlds", "perturbed_noise", "params"})
     name = entry.get("name")
     if not isinstance(name, str) or not name or "/" in name:
         raise ConfigError(file, f"{key}.name", f"a method name (no '/'), got {name!r}")
@@ -342,16 +361,30 @@ def _method(entry: Any, index: int, file: Path) -> MethodSpec:
         except ConfigError as error:
             raise ConfigError(file, f"{key}.perturbed_noise", error.expected) from None
         margins["perturbed_noise"] = noise
-    spec = MethodSpec(name, planner, width if planner == "beam" else 1, value, fallback_width=fallback, **margins)
+    params = None
+    if "params" in entry:
+        params = entry["params"]
+        if not isinstance(params, str) or not params:
+            raise ConfigError(file, f"{key}.params", f"a low-level parameter file or shipped name, got {params!r}")
+        try:
+            path = method_params_path(params, file)
+        except ConfigError as error:
+            raise ConfigError(file, f"{key}.params", error.expected) from None
+        try:
+            load_params(path)  # read in full now, not when a cell is planned hours later
+        except (ConfigError, ArtifactError) as error:
+            raise ConfigError(file, f"{key}.params", f"a parameter file that loads ({error})") from None
+    spec = MethodSpec(name, planner, width if planner == "beam" else 1, value, fallback_width=fallback, params=params, **margins)
     if planner == "rrt":
         budget = check_mapping(entry.get("budget", {}), file, f"{key}.budget", {"factor", "of", "seconds"})
         if "seconds" in budget:
-            spec = MethodSpec(name, planner, 1, value, budget_s=check_number(budget["seconds"], file, f"{key}.budget.seconds", 1.0, 1e5))
+            spec = MethodSpec(name, planner, 1, value, params=params,
+                              budget_s=check_number(budget["seconds"], file, f"{key}.budget.seconds", 1.0, 1e5))
         else:
             if not isinstance(budget.get("of"), str):
                 raise ConfigError(file, f"{key}.budget.of", "the name of the method whose planning time sets the budget")
             factor = check_number(budget.get("factor", 10.0), file, f"{key}.budget.factor", 1.0, 1000.0)
-            spec = MethodSpec(name, planner, 1, value, budget_factor=factor, budget_of=budget["of"])
+            spec = MethodSpec(name, planner, 1, value, params=params, budget_factor=factor, budget_of=budget["of"])
     return spec
 
 

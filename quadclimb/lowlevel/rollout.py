@@ -26,7 +26,7 @@ from quadclimb.lowlevel.tasks import (
     task_start_pose,
 )
 from quadclimb.parallel import Executor
-from quadclimb.scenarios import Scenario, apply_scenario
+from quadclimb.scenarios import Scenario, apply_level_scenario, apply_scenario
 from quadclimb.sim import Snapshot, World
 
 
@@ -40,31 +40,46 @@ def start_key(task: FootTask, scenario: Scenario) -> tuple:
     return (str(task.obstacle), task.body_xy, task.body_yaw_deg, task.stance_offsets.tobytes(), posture, targets, scenario)
 
 
+def world_key(obstacle: Path, scenario: Scenario | None = None) -> tuple:
+    """Which world of a `WorldPool` serves a rollout: one per terrain file for the plain
+    scenarios, whose dynamics `apply_scenario` sets before every rollout, and one per (terrain
+    file, scenario) for a noise level's, whose per-link dynamics are put in once when it is built
+    (`apply_level_scenario`), so the plain worlds never carry them."""
+    if scenario is None or scenario.noise_level is None:
+        return (obstacle,)
+    return (obstacle, scenario)
+
+
 class WorldPool:
-    """Worlds built once per terrain file, and each task start's settled state per scenario saved
-    as a snapshot, so a rollout costs a restore instead of a rebuild."""
+    """Worlds built once per terrain file (and noise level scenario), and each task start's
+    settled state per scenario saved as a snapshot, so a rollout costs a restore instead of a
+    rebuild."""
 
     def __init__(self) -> None:
-        self._worlds: dict[Path, World] = {}
-        self._pristine: dict[Path, Snapshot] = {}
+        self._worlds: dict[tuple, World] = {}
+        self._pristine: dict[tuple, Snapshot] = {}
         self._starts: dict[tuple, Snapshot] = {}
 
-    def world(self, obstacle: Path) -> World:
-        if obstacle not in self._worlds:
+    def world(self, obstacle: Path, scenario: Scenario | None = None) -> World:
+        key = world_key(obstacle, scenario)
+        if key not in self._worlds:
             world = World(load_terrain(obstacle))
-            self._worlds[obstacle] = world
-            self._pristine[obstacle] = world.snapshot()
-        return self._worlds[obstacle]
+            if scenario is not None and scenario.noise_level is not None:
+                apply_level_scenario(world, scenario)
+            self._worlds[key] = world
+            self._pristine[key] = world.snapshot()
+        return self._worlds[key]
 
     def start(self, task: FootTask, scenario: Scenario) -> World:
         """The world for `task`, in the task's settled start state under `scenario`."""
-        world = self.world(task.obstacle)
-        apply_scenario(world, scenario)  # dynamics parameters: not part of a snapshot
+        world = self.world(task.obstacle, scenario)
+        if scenario.noise_level is None:
+            apply_scenario(world, scenario)  # dynamics parameters: not part of a snapshot
         key = start_key(task, scenario)
         if key in self._starts:
             world.restore(self._starts[key])
             return world
-        world.restore(self._pristine[task.obstacle])
+        world.restore(self._pristine[world_key(task.obstacle, scenario)])
         offsets = np.asarray(scenario.joint_perturbation)
         if task.posture is not None:
             world.place_posture(task.posture, joint_offsets=offsets, targets=task.posture_targets)

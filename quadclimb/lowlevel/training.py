@@ -35,7 +35,7 @@ from quadclimb.lowlevel.rollout import evaluate, objective, success_rate
 from quadclimb.lowlevel.tasks import FootTask, load_tasks
 from quadclimb.media import save_learning_curve_png
 from quadclimb.parallel import Executor, make_executor
-from quadclimb.scenarios import make_scenarios
+from quadclimb.scenarios import NoiseLevel, load_noise_level, make_scenarios
 from quadclimb.schema import ConfigError, read_data_file
 
 CHECKPOINT_KIND = "policy_search_checkpoint"
@@ -59,7 +59,10 @@ def load_checkpoint(path: Path, fingerprint: dict[str, Any]) -> SearchState:
     if not isinstance(document, dict) or document.get("kind") != CHECKPOINT_KIND:
         raise ArtifactError(path, "kind", repr(CHECKPOINT_KIND))
     recorded = document.get("fingerprint", {})
-    for key, value in fingerprint.items():
+    # Both ways round: a key only the checkpoint has (a search in a noise level's worlds, resumed
+    # without the level) is as much another search as a key it lacks.
+    for key in [*fingerprint, *(k for k in recorded if k not in fingerprint)]:
+        value = fingerprint.get(key)
         if recorded.get(key) != value:
             raise ArtifactError(path, f"fingerprint.{key}", f"{value!r} (the search being resumed), got {recorded.get(key)!r}")
     return SearchState(**document["state"])
@@ -99,15 +102,21 @@ class TrainingRun:
 
 
 def training_fingerprint(
-    tasks_path: Path, initial: ControllerParams, scenarios: int, seed: int, settings: SearchSettings
+    tasks_path: Path,
+    initial: ControllerParams,
+    scenarios: int,
+    seed: int,
+    settings: SearchSettings,
+    scenario_noise: NoiseLevel | None = None,
 ) -> dict[str, Any]:
     """What must match for a checkpoint to be resumed: the same search, exactly."""
     return {
         "tasks_sha256": sha256_file(tasks_path),
         "initial": [float(v) for v in initial.to_vector()],
         "pitch_weight": float(initial.pitch_weight),
-        # Only when not the default, so checkpoints written before the option still resume.
+        # Only when not the default, so checkpoints written before these options still resume.
         **({"surface_distance": initial.surface_distance} if initial.surface_distance != "clamped" else {}),
+        **({"scenario_noise_sha256": sha256_file(scenario_noise.path)} if scenario_noise is not None else {}),
         "scenarios": int(scenarios),
         "seed": int(seed),
         "settings": {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(settings).items()},
@@ -129,17 +138,21 @@ def train(
     executor: Executor | None = None,
     command: str | None = None,
     on_rollouts: Callable[[int, int], None] | None = None,
+    scenario_noise: str | Path | None = None,
 ) -> SearchState:
     """The whole `train-lowlevel` run. After every iteration the checkpoint and the learning
     curve are rewritten atomically, so an interrupted run loses at most the iteration under way;
     `resume` continues from the checkpoint to exactly the result of an uninterrupted run. The
-    final parameters are written to `out` only when the last iteration is done."""
+    final parameters are written to `out` only when the last iteration is done. With
+    `scenario_noise` (a noise level's name or file) the scenarios after the first are drawn in
+    that level's worlds (`scenarios.draw_level_scenario`) instead of the default noise model."""
     tasks = load_tasks(tasks_path)
     initial = load_params(initial_path).with_pitch_weight(pitch_weight).with_surface_distance(surface_distance)
+    level = None if scenario_noise is None else load_noise_level(scenario_noise)
     run = TrainingRun(Path(out))
-    fingerprint = training_fingerprint(tasks_path, initial, scenarios, seed, settings)
+    fingerprint = training_fingerprint(tasks_path, initial, scenarios, seed, settings, level)
     state = load_checkpoint(run.checkpoint, fingerprint) if resume else None
-    scenario_list = make_scenarios(seed, scenarios)
+    scenario_list = make_scenarios(seed, scenarios, level=level)
     coords = Coordinates()
 
     def checkpoint(current: SearchState) -> None:
@@ -162,7 +175,7 @@ def train(
     prov = provenance(
         command=command,
         seed=seed,
-        configs={"tasks": tasks_path, "initial_params": initial_path},
+        configs={"tasks": tasks_path, "initial_params": initial_path, **({"scenario_noise": level.path} if level else {})},
         scenarios=scenarios,
         workers=workers,
         iterations=state.iteration,
@@ -194,10 +207,11 @@ def evaluate_params(
     seed: int,
     executor: Executor,
     progress: Callable[[int], None] | None = None,
+    scenario_noise: NoiseLevel | None = None,
 ) -> EvaluationSummary:
-    """Success rate and mean reward of one parameter set over tasks x scenarios; `progress(done)`
-    as rollouts finish."""
-    results = evaluate(params, tasks, make_scenarios(seed, scenarios), executor, progress)
+    """Success rate and mean reward of one parameter set over tasks x scenarios (with
+    `scenario_noise`, drawn in that noise level's worlds); `progress(done)` as rollouts finish."""
+    results = evaluate(params, tasks, make_scenarios(seed, scenarios, level=scenario_noise), executor, progress)
     by_status: dict[str, int] = {}
     for r in results:
         by_status[r.status] = by_status.get(r.status, 0) + 1
