@@ -55,16 +55,23 @@ QC := $(VENV)/bin/quadclimb
 TRAIN_LOWLEVEL := $(QC) train-lowlevel --tasks configs/lowlevel/tasks.yaml --initial configs/params/lowlevel_initial.yaml \
 	--surface-distance signed --scenarios 5 --iterations 25 --coords 4 --workers 2 --seed 0
 
-train-lowlevel: $(STAMP)  ## PEGASUS policy search -> configs/params/lowlevel.yaml and lowlevel_pitch0.yaml (~20 min each on 2 cores)
+# lowlevel_hard.yaml (issue 12): the shipped controller searched on, with 8 scenarios drawn in the
+# worlds of configs/noise/hard.yaml (per-foot friction, link masses, torque caps, 4 mrad servo
+# noise) on the same tasks; the closed loop's controller for the `hard` robustness runs.
+TRAIN_LOWLEVEL_HARD := $(QC) train-lowlevel --tasks configs/lowlevel/tasks.yaml --initial configs/params/lowlevel.yaml \
+	--scenarios 8 --iterations 20 --coords 4 --workers 2 --seed 0 --out configs/params/lowlevel_hard.yaml --scenario-noise hard
+
+train-lowlevel: $(STAMP)  ## PEGASUS policy search -> configs/params/lowlevel.yaml, lowlevel_pitch0.yaml (~20 min each on 2 cores), lowlevel_hard.yaml (~40 min)
 	$(TRAIN_LOWLEVEL) --pitch-weight 300 --out configs/params/lowlevel.yaml
 	$(TRAIN_LOWLEVEL) --pitch-weight 0 --out configs/params/lowlevel_pitch0.yaml
+	$(TRAIN_LOWLEVEL_HARD)
 
 # Held-out moves and crawl starts (obstacles training never sees), 5 noise scenarios each, success
 # per obstacle: the retrained controllers, the shipped one with the surface potential of before
 # (clamped), the hand-set start, and the controller shipped before issue 11 (trained on test
 # obstacles; kept in results/lowlevel_eval/ for the comparison).
 EVAL_LOWLEVEL := $(QC) eval-lowlevel --scenarios 5 --workers 2 --quiet
-eval-lowlevel: $(STAMP)  ## held-out success per obstacle of each controller -> results/lowlevel_eval/*.txt (~5 min)
+eval-lowlevel: $(STAMP)  ## held-out success per obstacle of each controller, also in hard's worlds -> results/lowlevel_eval/*.txt (~10 min)
 	set -e; for set in heldout heldout_crawl; do \
 		t=configs/lowlevel/$$set.yaml; o=results/lowlevel_eval/$$set; \
 		$(EVAL_LOWLEVEL) --tasks $$t --params configs/params/lowlevel.yaml > $${o}_pitch300.txt; \
@@ -72,6 +79,9 @@ eval-lowlevel: $(STAMP)  ## held-out success per obstacle of each controller -> 
 		$(EVAL_LOWLEVEL) --tasks $$t --params configs/params/lowlevel_pitch0.yaml > $${o}_pitch0.txt; \
 		$(EVAL_LOWLEVEL) --tasks $$t --params configs/params/lowlevel_initial.yaml --pitch-weight 300 > $${o}_initial_pitch300.txt; \
 		$(EVAL_LOWLEVEL) --tasks $$t --params results/lowlevel_eval/lowlevel_before_issue11.yaml > $${o}_before_issue11.txt; \
+		$(EVAL_LOWLEVEL) --tasks $$t --params configs/params/lowlevel_hard.yaml > $${o}_hard.txt; \
+		$(EVAL_LOWLEVEL) --tasks $$t --params configs/params/lowlevel.yaml --scenario-noise hard > $${o}_pitch300_in_hard.txt; \
+		$(EVAL_LOWLEVEL) --tasks $$t --params configs/params/lowlevel_hard.yaml --scenario-noise hard > $${o}_hard_in_hard.txt; \
 	done
 	head -n 3 results/lowlevel_eval/*.txt
 

@@ -22,8 +22,9 @@ from quadclimb.scenarios import make_scenarios
 CONFIGS = PACKAGE_ROOT / "configs"
 
 
-def test_shipped_lowlevel_parameters_load_with_their_recipe_and_step_up():
-    params, prov = read_params_artifact(CONFIGS / "params" / "lowlevel.yaml")
+@pytest.mark.parametrize("name", ["lowlevel", "lowlevel_hard"])
+def test_shipped_lowlevel_parameters_load_with_their_recipe_and_step_up(name: str):
+    params, prov = read_params_artifact(CONFIGS / "params" / f"{name}.yaml")
     assert prov["command"].startswith("quadclimb train-lowlevel")
     assert prov["seed"] == 0 and prov["scenarios"] >= 3
     assert params.pitch_weight > 0  # trained with DESIGN.md's named pitch term
@@ -74,6 +75,9 @@ def test_shipped_artifacts_were_made_from_the_configs_shipped_beside_them():
         (params, "lowlevel_params"): {"tasks": CONFIGS / "lowlevel" / "tasks.yaml", "initial_params": CONFIGS / "params" / "lowlevel_initial.yaml"},
         (labels, "footstep_labels"): {"obstacle": CONFIGS / "obstacles" / "step2_6cm.yaml", "params": params},
         (CONFIGS / "params" / "value.yaml", "value_weights"): {"labels": labels},
+        # Trained from the shipped controller in the worlds of the hard noise level (not the default).
+        (CONFIGS / "params" / "lowlevel_hard.yaml", "lowlevel_params"): {
+            "tasks": CONFIGS / "lowlevel" / "tasks.yaml", "initial_params": params, "scenario_noise": CONFIGS / "noise" / "hard.yaml"},
     }
     for (path, kind), configs in checks.items():
         assert config_mismatches(read_artifact(path, kind), configs) == [], path
