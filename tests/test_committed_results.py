@@ -134,3 +134,22 @@ def test_value_fit_is_reproduced_from_the_labels():
     # An interior-point solver's answer, to its tolerance (not bit for bit).
     np.testing.assert_allclose(refit.theta, shipped.theta, rtol=1e-6, atol=1e-9)
     assert refit.n_satisfied == shipped.n_satisfied
+
+
+def test_the_readmes_count_of_stuck_runs_is_the_committed_records(monkeypatch: pytest.MonkeyPatch):
+    """README "What running out of moves is": scripts/stuck_runs.py on the committed robustness
+    runs (records only, nothing simulated) finds every `mild` run out of moves, and 14 of the 31
+    at `hard`, stuck behind a foot."""
+    import importlib.util
+    import sys
+
+    spec = importlib.util.spec_from_file_location("stuck_runs", ROOT / "scripts" / "stuck_runs.py")
+    stuck_runs = importlib.util.module_from_spec(spec)
+    monkeypatch.setitem(sys.modules, "stuck_runs", stuck_runs)  # its dataclass looks its module up there
+    spec.loader.exec_module(stuck_runs)
+    cells = ROOT / "results" / "robustness" / "cells"
+    mild, hard = (stuck_runs.count_stuck(cells, "robust10", level) for level in ("mild", "hard"))
+    assert (len(mild.stuck), mild.out_of_moves) == (11, 11)
+    assert (len(hard.stuck), hard.out_of_moves) == (14, 31)
+    assert sum(1 for obstacle, _, _ in mild.stuck if obstacle.startswith("four_heights")) == 7
+    assert mild.root_failures.most_common(1) == [("clearance", 679)]
