@@ -62,7 +62,7 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cached_property
 from pathlib import Path
 from typing import Any
@@ -128,15 +128,8 @@ def draw_level_scenario(seed: int, level: NoiseLevel, noise: NoiseModel = NoiseM
     """The scenario of `seed` in the worlds of a noise level: the level's dynamics draw for
     `seed` (applied by `rollout.WorldPool`) and servo noise, and the start posture perturbed as
     `draw_scenario(seed, noise)` perturbs it."""
-    drawn = draw_scenario(seed, noise)
-    return Scenario(
-        seed=seed,
-        servo_noise_std=level.servo_noise_rad,
-        friction_scale=1.0,
-        joint_perturbation=drawn.joint_perturbation,
-        mass_scale=1.0,
-        noise_level=level,
-    )
+    return replace(draw_scenario(seed, noise), servo_noise_std=level.servo_noise_rad, friction_scale=1.0, mass_scale=1.0,
+                   noise_level=level)
 
 
 def make_scenarios(

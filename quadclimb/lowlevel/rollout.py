@@ -45,9 +45,8 @@ def world_key(obstacle: Path, scenario: Scenario | None = None) -> tuple:
     scenarios, whose dynamics `apply_scenario` sets before every rollout, and one per (terrain
     file, scenario) for a noise level's, whose per-link dynamics are put in once when it is built
     (`apply_level_scenario`), so the plain worlds never carry them."""
-    if scenario is None or scenario.noise_level is None:
-        return (obstacle,)
-    return (obstacle, scenario)
+    own_world = scenario is not None and scenario.noise_level is not None
+    return (obstacle, scenario if own_world else None)
 
 
 class WorldPool:
@@ -64,8 +63,9 @@ class WorldPool:
         key = world_key(obstacle, scenario)
         if key not in self._worlds:
             world = World(load_terrain(obstacle))
-            if scenario is not None and scenario.noise_level is not None:
-                apply_level_scenario(world, scenario)
+            _, level_scenario = key
+            if level_scenario is not None:
+                apply_level_scenario(world, level_scenario)
             self._worlds[key] = world
             self._pristine[key] = world.snapshot()
         return self._worlds[key]
