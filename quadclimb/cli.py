@@ -531,10 +531,15 @@ def bench_suite(
         spec = load_suite(suite)
     out_dir = out or Path("results") / spec.name
     with interruptible(f"finished cells are kept in {out_dir}; rerun to continue"), bad_input_exits():
-        with progress_bars(quiet) as bars, _executor(ctx, workers, backend, ray_address) as executor:
-            cells = bars.add("cells", total=len(spec.cells))
-            document = SuiteRun(spec, out_dir, executor, say=lambda line: typer.echo(line, err=True), on_cell=cells,
-                                exhaustive=no_screen, params_path=params or _default_params(), fresh=fresh).run()
+        try:
+            with progress_bars(quiet) as bars, _executor(ctx, workers, backend, ray_address) as executor:
+                cells = bars.add("cells", total=len(spec.cells))
+                document = SuiteRun(spec, out_dir, executor, say=lambda line: typer.echo(line, err=True), on_cell=cells,
+                                    exhaustive=no_screen, params_path=params or _default_params(), fresh=fresh).run()
+        except KeyboardInterrupt:
+            if (out_dir / "results.json").is_file():  # the tables of what finished (`SuiteRun.run`)
+                write_report(out_dir)
+            raise
         write_report(out_dir)
     cells_done = document["cells"]
     typer.echo(

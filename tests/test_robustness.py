@@ -175,6 +175,74 @@ def test_a_suite_runs_its_robustness_runs_once_and_reports_them(course, tmp_path
     assert "| `flat_short` | 1/1 | 1/1 |" in text and "open-loop replay vs closed loop" in text
 
 
+class InterruptedAfterFirst(SerialExecutor):
+    """Makes the first item of a map, then is interrupted as a worker pool is by Ctrl-C."""
+
+    def map(self, fn, items, context=None, progress=None, chunksize=None):
+        fn(items[0])
+        raise KeyboardInterrupt
+
+
+def test_an_interrupted_suite_writes_the_tables_of_the_runs_it_finished(course, tmp_path: Path):
+    """A suite too long for one sitting: interrupted among its robustness runs, results.json and
+    results.md hold the runs finished on disk and say how many are still to make; the same
+    command continues with the rest and the note goes."""
+    from quadclimb.experiments.report import robustness_markdown
+
+    suite = tmp_path / "suite.yaml"
+    suite.write_text(SUITE.format(terrain=course["terrain_path"]).replace("seeds: [1], modes: [open_loop, closed_loop]",
+                                                                          "seeds: [1, 2], modes: [open_loop]"))
+
+    def suite_run(executor) -> SuiteRun:
+        run = SuiteRun(load_suite(suite), tmp_path / "out", executor, say=lambda _: None, params_path=PARAMS)
+        directory = cell_dir(run.out, "flat_short", "beam1")
+        if not directory.exists():
+            shutil.copytree(course["plan"].parent, directory)
+            cell = {"obstacle": "flat_short", "family": "file", "method": "beam1", "planner": "beam", "width": 1,
+                    "success": True, "footsteps": 1, "plan": "cells/flat_short__beam1/plan.json",
+                    "inputs": run.inputs("flat_short", "beam1")}
+            (directory / "cell.json").write_text(json.dumps(cell))
+        return run
+
+    with pytest.raises(KeyboardInterrupt):
+        suite_run(InterruptedAfterFirst()).run()
+    section = json.loads((tmp_path / "out" / "results.json").read_text())["robustness"]
+    assert [r["seed"] for r in section["runs"]] == [1] and section["runs_pending"] == 1
+    assert "**Partial: 1 of 2 runs not made yet**" in "\n".join(robustness_markdown(section))
+
+    section = suite_run(SerialExecutor()).run()["robustness"]
+    assert [r["seed"] for r in section["runs"]] == [1, 2] and section["runs_pending"] == 0
+    assert "Partial" not in "\n".join(robustness_markdown(section))
+
+
+def test_bench_suite_interrupted_writes_its_report_and_exits_130(course, tmp_path: Path, monkeypatch: pytest.MonkeyPatch):
+    """`quadclimb bench-suite` stopped by Ctrl-C among the robustness runs: exit 130, and
+    results.md says which part of the suite is made."""
+    from typer.testing import CliRunner
+
+    import quadclimb.cli as cli
+
+    suite = tmp_path / "suite.yaml"
+    suite.write_text(SUITE.format(terrain=course["terrain_path"]).replace("seeds: [1], modes: [open_loop, closed_loop]",
+                                                                          "seeds: [1, 2], modes: [open_loop]"))
+    out = tmp_path / "out"
+    run = SuiteRun(load_suite(suite), out, SerialExecutor(), params_path=PARAMS)
+    directory = cell_dir(out, "flat_short", "beam1")
+    shutil.copytree(course["plan"].parent, directory)
+    cell = {"obstacle": "flat_short", "family": "file", "method": "beam1", "planner": "beam", "width": 1, "success": True,
+            "footsteps": 1, "plan": "cells/flat_short__beam1/plan.json", "inputs": run.inputs("flat_short", "beam1"),
+            # the metrics the cells' table reads (results.md is written from them too)
+            "sim_time_s": 1.0, "time_to_goal_s": 1.0, "planning_wall_s": 1.0, "rollouts": 5, "min_cg_margin_m": None,
+            "max_torque_fraction": None, "max_body_tilt_deg": None, "noisy_replays": 0, "noisy_replay_successes": 0,
+            "failure_kind": None}
+    (directory / "cell.json").write_text(json.dumps(cell))
+    monkeypatch.setattr(cli, "make_executor", lambda workers: InterruptedAfterFirst())
+    result = CliRunner().invoke(cli.app, ["bench-suite", "--suite", str(suite), "--out", str(out), "--params", str(PARAMS),
+                                          "--workers", "1", "--quiet"])
+    assert result.exit_code == 130, result.output
+    assert "**Partial: 1 of 2 runs not made yet**" in (out / "results.md").read_text()
+
+
 def test_each_level_can_start_from_its_own_methods_plans(course, tmp_path: Path):
     """`robustness.method` as a mapping: each level's runs start from that method's cells (say a
     plan checked in that level's perturbed worlds) and are kept in those cells' directories."""

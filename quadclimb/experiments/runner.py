@@ -15,6 +15,9 @@ Layout of the output directory:
   after every cell;
 - with a `robustness:` section, each nominal cell's runs under noise in its `robustness/`
   directory (`experiments/robustness.py`), run after the cells, and their rates in results.json.
+  A run interrupted there writes results.json from the runs finished on disk, with the number
+  still to make (`runs_pending`), so a suite too long for one sitting has readable tables after
+  each one; the same command continues it.
 
 Cells run one after another; each plan expands its nodes in the suite's worker processes.
 """
@@ -92,6 +95,7 @@ class SuiteRun:
         self._method_params: dict[str, tuple[Path, ControllerParams]] = {}
         self.recomputed: list[tuple[str, str]] = []  # cells this run computed (not loaded)
         self.robustness_runs: list[dict[str, Any]] = []  # after `run`, with a robustness section
+        self.robustness_pending = 0  # robustness runs not made when the run was interrupted
         self.stale: dict[tuple[str, str], str] = {}  # cells found stale, and why
 
     # -- inputs ---------------------------------------------------------------------------
@@ -310,7 +314,11 @@ class SuiteRun:
                 self.on_cell(k, len(cells))
         max_height = self.max_height(done) if self.suite.max_height else None
         if self.suite.robustness is not None:
-            self.robustness_runs = self.run_robustness(done)
+            try:
+                self.robustness_runs = self.run_robustness(done)
+            except KeyboardInterrupt:
+                self.write_results(done, max_height)  # the runs finished so far (`run_robustness`)
+                raise
         return self.write_results(done, max_height)
 
     def run_robustness(self, done: dict[tuple[str, str], dict]) -> list[dict[str, Any]]:
@@ -349,8 +357,16 @@ class SuiteRun:
             self.say(f"robustness: {count} runs stale ({why})")
         self.say(f"robustness: {len(runs) - len(jobs)} of {len(runs)} runs kept, running {len(jobs)} ...")
         if jobs:
-            results = self.executor.map(rb.run_one, [job for _, job in jobs], chunksize=1,
-                                        progress=lambda n: self.say(f"robustness: {n}/{len(jobs)} runs done") if n % 10 == 0 else None)
+            try:
+                results = self.executor.map(rb.run_one, [job for _, job in jobs], chunksize=1,
+                                            progress=lambda n: self.say(f"robustness: {n}/{len(jobs)} runs done") if n % 10 == 0 else None)
+            except KeyboardInterrupt:
+                # Each run wrote its record when it finished; those on disk are this sitting's work.
+                for index, job in jobs:
+                    runs[index] = rb.load_run(Path(job.record_path), job.inputs)[0]
+                self.robustness_runs = [r for r in runs if r is not None]
+                self.robustness_pending = len(runs) - len(self.robustness_runs)
+                raise
             for (index, _), record in zip(jobs, results):
                 runs[index] = record
         return [r for r in runs if r is not None]
@@ -408,6 +424,7 @@ class SuiteRun:
             document["robustness"] = {"method": spec.method_record(), "noise": list(spec.noise), "seeds": list(spec.seeds),
                                       "modes": list(spec.modes), "rates": rb.rates(self.robustness_runs),
                                       "wall_s": round(sum(r["wall_s"] for r in self.robustness_runs), 1),
+                                      "runs_pending": self.robustness_pending,
                                       "runs": [{k: v for k, v in r.items() if k not in ("inputs", "reasons", "world")} for r in self.robustness_runs]}
         atomic_write_text(self.out / "results.json", json.dumps(document, indent=1) + "\n")
         return document
