@@ -1,6 +1,6 @@
 """Which closed-loop runs of the robustness suite ran out of moves because a foot was stuck.
 
-    .venv/bin/python scripts/stuck_runs.py [--cells results/robustness/cells] [--method robust10] [--levels mild hard]
+    .venv/bin/python scripts/stuck_runs.py [--results results/robustness] [--levels mild hard]
 
 A run that runs out of moves (`max_moves`) is counted as **stuck** when, over its last
 `LAST_FOOTSTEPS` footsteps, the body advanced less than `MAX_ADVANCE_M` along x and at least
@@ -8,8 +8,9 @@ A run that runs out of moves (`max_moves`) is counted as **stuck** when, over it
 the next foot of the crawl order go instead (`replan_feet_skipped`, `other_feet_when_stuck`). It
 prints, per level, how many runs ran out of moves and how many of them were stuck, each stuck
 run with the reason its climb failed, and how the stuck feet's placements failed at those
-replans' roots (`replan_root_failures`). It reads the committed execution records only and
-simulates nothing (README, "What running out of moves is").
+replans' roots (`replan_root_failures`). It reads the runs the suite's results.json counts (so a
+run file left from an older plan, stale for the suite, is not read) and their execution records,
+and simulates nothing (README, "What running out of moves is").
 """
 
 from __future__ import annotations
@@ -33,22 +34,23 @@ class LevelCount:
     root_failures: collections.Counter[str] = field(default_factory=collections.Counter)
 
 
-def count_stuck(cells: Path, method: str, level: str) -> LevelCount:
-    """The closed-loop runs of `level` in `method`'s cells under `cells`
-    (`<obstacle>__<method>/robustness/<level>__closed_loop__seed<S>.json` and the execution record
-    beside it) that ran out of moves, and those of them that were stuck."""
+def count_stuck(results: Path, level: str) -> LevelCount:
+    """The closed-loop runs of `level` that the suite's `results/results.json` counts and that
+    ran out of moves, and those of them that were stuck (their execution records are in the
+    cells of the level's method, `cells/<obstacle>__<method>/robustness/...`)."""
+    section = json.loads((results / "results.json").read_text())["robustness"]
+    method = section["method"] if isinstance(section["method"], str) else section["method"][level]
     count = LevelCount()
-    for record_path in sorted(cells.glob(f"*__{method}/robustness/{level}__closed_loop__seed*.json")):
-        record = json.loads(record_path.read_text())
-        if record.get("failure_kind") != "max_moves":
+    for run in section["runs"]:
+        if run["mode"] != "closed_loop" or run["noise"] != level or run.get("failure_kind") != "max_moves":
             continue
         count.out_of_moves += 1
-        execution = json.loads((record_path.with_suffix("") / "execution.json").read_text())
+        execution = json.loads((results / "cells" / f"{run['obstacle']}__{method}" / run["execution"]).read_text())
         last = execution["footsteps"][-LAST_FOOTSTEPS:]
         advance = last[-1]["base_pos"][0] - last[0]["base_pos"][0]
         skipped = [step for step in last if (step.get("replan_feet_skipped") or 0) >= 1]
         if advance < MAX_ADVANCE_M and len(skipped) >= MIN_SKIPPED_REPLANS:
-            count.stuck.append((record["obstacle"], int(record["seed"]), (execution["reasons"] or ["-"])[0]))
+            count.stuck.append((run["obstacle"], int(run["seed"]), (execution["reasons"] or ["-"])[0]))
             for step in skipped:
                 count.root_failures.update(step.get("replan_root_failures") or {})
     return count
@@ -56,12 +58,11 @@ def count_stuck(cells: Path, method: str, level: str) -> LevelCount:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--cells", type=Path, default=ROOT / "results" / "robustness" / "cells")
-    parser.add_argument("--method", default="robust10", help="the method whose cells' runs are read (the suite's)")
+    parser.add_argument("--results", type=Path, default=ROOT / "results" / "robustness", help="the suite's results directory")
     parser.add_argument("--levels", nargs="+", default=["mild", "hard"])
     args = parser.parse_args()
     for level in args.levels:
-        count = count_stuck(args.cells, args.method, level)
+        count = count_stuck(args.results, level)
         print(f"{level}: {len(count.stuck)} of {count.out_of_moves} runs out of moves were stuck")
         for obstacle, seed, reason in count.stuck:
             print(f"  {obstacle} seed {seed}: {reason}")

@@ -147,8 +147,7 @@ def test_the_readmes_count_of_stuck_runs_is_the_committed_records(monkeypatch: p
     stuck_runs = importlib.util.module_from_spec(spec)
     monkeypatch.setitem(sys.modules, "stuck_runs", stuck_runs)  # its dataclass looks its module up there
     spec.loader.exec_module(stuck_runs)
-    cells = ROOT / "results" / "robustness" / "cells"
-    mild, hard = (stuck_runs.count_stuck(cells, "robust10", level) for level in ("mild", "hard"))
+    mild, hard = (stuck_runs.count_stuck(ROOT / "results" / "robustness", level) for level in ("mild", "hard"))
     assert (len(mild.stuck), mild.out_of_moves) == (11, 11)
     assert (len(hard.stuck), hard.out_of_moves) == (14, 31)
     assert sum(1 for obstacle, _, _ in mild.stuck if obstacle.startswith("four_heights")) == 7
