@@ -518,6 +518,10 @@ def bench_suite(
         bool, typer.Option("--no-screen", help="Plan with the exhaustive planner (every placement simulated to its end).")
     ] = False,
     fresh: Annotated[bool, typer.Option("--fresh", help="Recompute every cell, whatever is finished on disk.")] = False,
+    report_only: Annotated[
+        bool, typer.Option("--report-only", help="Compute nothing: write results.json, results.md and plots from the "
+                                                 "finished cells and runs on disk, counting those still to make.")
+    ] = False,
     out: OutOption = None,
     quiet: QuietOption = False,
 ) -> None:
@@ -530,6 +534,16 @@ def bench_suite(
     with bad_input_exits():
         spec = load_suite(suite)
     out_dir = out or Path("results") / spec.name
+    if report_only:
+        with bad_input_exits():
+            document = SuiteRun(spec, out_dir, make_executor(1), say=lambda line: typer.echo(line, err=True),
+                                params_path=params or _default_params()).report_only()
+        write_report(out_dir)
+        runs = document.get("robustness", {})
+        typer.echo(f"{len(document['cells'])} cells made, {document['cells_pending']} to make"
+                   + (f"; {len(runs['runs'])} robustness runs made, {runs['runs_pending']} to make" if runs else "")
+                   + f"; wrote {out_dir / 'results.json'}, results.md and plots")
+        return
     with interruptible(f"finished cells are kept in {out_dir}; rerun to continue"), bad_input_exits():
         try:
             with progress_bars(quiet) as bars, _executor(ctx, workers, backend, ray_address) as executor:

@@ -243,6 +243,45 @@ def test_bench_suite_interrupted_writes_its_report_and_exits_130(course, tmp_pat
     assert "**Partial: 1 of 2 runs not made yet**" in (out / "results.md").read_text()
 
 
+def test_report_only_writes_the_tables_of_what_is_on_disk_and_counts_the_rest(course, tmp_path: Path, monkeypatch: pytest.MonkeyPatch):
+    """`bench-suite --report-only` computes nothing: a cell not made and the runs it would start
+    are counted as to make; with the cell and one of its two runs made, the tables hold that run."""
+    from typer.testing import CliRunner
+
+    import quadclimb.cli as cli
+    from quadclimb.experiments.report import robustness_markdown
+
+    suite = tmp_path / "suite.yaml"
+    suite.write_text(SUITE.format(terrain=course["terrain_path"]).replace("seeds: [1], modes: [open_loop, closed_loop]",
+                                                                          "seeds: [1, 2], modes: [open_loop]"))
+    out = tmp_path / "out"
+    monkeypatch.setattr(rb, "run_one", lambda job: pytest.fail("--report-only ran a robustness run"))
+    nothing = SuiteRun(load_suite(suite), out, SerialExecutor(), params_path=PARAMS).report_only()
+    assert nothing["cells"] == [] and nothing["cells_pending"] == 1 and "robustness" not in nothing
+    monkeypatch.undo()
+
+    run = SuiteRun(load_suite(suite), out, SerialExecutor(), params_path=PARAMS)
+    directory = cell_dir(out, "flat_short", "beam1")
+    shutil.copytree(course["plan"].parent, directory)
+    cell = {"obstacle": "flat_short", "family": "file", "method": "beam1", "planner": "beam", "width": 1, "success": True,
+            "footsteps": 1, "plan": "cells/flat_short__beam1/plan.json", "inputs": run.inputs("flat_short", "beam1"),
+            "sim_time_s": 1.0, "time_to_goal_s": 1.0, "planning_wall_s": 1.0, "rollouts": 5, "min_cg_margin_m": None,
+            "max_torque_fraction": None, "max_body_tilt_deg": None, "noisy_replays": 0, "noisy_replay_successes": 0,
+            "failure_kind": None}
+    (directory / "cell.json").write_text(json.dumps(cell))
+    with pytest.raises(KeyboardInterrupt):
+        SuiteRun(load_suite(suite), out, InterruptedAfterFirst(), params_path=PARAMS).run()
+    (out / "results.json").unlink()
+    result = CliRunner().invoke(cli.app, ["bench-suite", "--suite", str(suite), "--out", str(out), "--params", str(PARAMS),
+                                          "--report-only"])
+    assert result.exit_code == 0, result.output
+    document = json.loads((out / "results.json").read_text())
+    assert document["cells_pending"] == 0 and [r["seed"] for r in document["robustness"]["runs"]] == [1]
+    assert document["robustness"]["runs_pending"] == 1
+    assert "**Partial: 1 of 2 runs not made yet**" in "\n".join(robustness_markdown(document["robustness"]))
+    assert "1 cells made, 0 to make; 1 robustness runs made, 1 to make" in result.output
+
+
 def test_each_level_can_start_from_its_own_methods_plans(course, tmp_path: Path):
     """`robustness.method` as a mapping: each level's runs start from that method's cells (say a
     plan checked in that level's perturbed worlds) and are kept in those cells' directories."""

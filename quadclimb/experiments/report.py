@@ -36,6 +36,8 @@ def results_markdown(document: dict[str, Any]) -> str:
     lines = [f"# Suite `{document['suite']}`", "",
              f"{sum(c['success'] for c in cells)} of {len(cells)} cells climb. Made by `quadclimb bench-suite --suite "
              f"{document['suite_file']}`; every number below is in `results.json`.", "",
+             *([f"**Partial: {pending} of {pending + len(cells)} cells not made yet** (the same `bench-suite` command "
+                f"makes them).", ""] if (pending := document.get("cells_pending", 0)) else []),
              "| obstacle | method | climbs | footsteps | simulated climb | planning wall | rollouts | min CG margin | "
              "max torque / cap | max tilt | open-loop replays under noise | failure kind |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|"]

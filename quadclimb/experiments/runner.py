@@ -96,6 +96,7 @@ class SuiteRun:
         self.recomputed: list[tuple[str, str]] = []  # cells this run computed (not loaded)
         self.robustness_runs: list[dict[str, Any]] = []  # after `run`, with a robustness section
         self.robustness_pending = 0  # robustness runs not made when the run was interrupted
+        self.cells_pending = 0  # cells not finished (`report_only`)
         self.stale: dict[tuple[str, str], str] = {}  # cells found stale, and why
 
     # -- inputs ---------------------------------------------------------------------------
@@ -321,23 +322,27 @@ class SuiteRun:
                 raise
         return self.write_results(done, max_height)
 
-    def run_robustness(self, done: dict[tuple[str, str], dict]) -> list[dict[str, Any]]:
-        """Every (obstacle, level, seed, mode) run of the suite's `robustness:` section, finished
-        ones kept (`robustness.load_run`), the rest one per worker."""
+    def robustness_jobs(self, done: dict[tuple[str, str], dict]) -> tuple[list[dict[str, Any] | None], list[tuple[int, rb.RunJob]], int]:
+        """The suite's robustness runs of the finished cells in `done`, in order: each run's kept
+        record or None, the jobs that make the missing ones (index into the records, job), and
+        how many runs belong to cells not in `done` (nothing to run them from yet)."""
         spec = self.suite.robustness
         runs: list[dict[str, Any] | None] = []
         jobs: list[tuple[int, rb.RunJob]] = []
+        without_cell = 0
         stale: collections.Counter[str] = collections.Counter()
         for obstacle, method in self.suite.cells:
             if method not in spec.methods:
+                continue
+            levels = [level for level in spec.noise if spec.method_for(level) == method]
+            if (obstacle, method) not in done:
+                without_cell += len(levels) * len(spec.modes) * len(spec.seeds)
                 continue
             directory = cell_dir(self.out, obstacle, method)
             plan_json = directory / "plan.json"
             value_path = self.value_path(self.suite.method(method))
             params_path, params = self.params_for(self.suite.method(method))
-            for level in spec.noise:
-                if spec.method_for(level) != method:
-                    continue
+            for level in levels:
                 for mode in spec.modes:
                     for seed in spec.seeds:
                         path = rb.run_file(directory, spec.level_name(level), mode, seed)
@@ -355,6 +360,12 @@ class SuiteRun:
         jobs.sort(key=lambda job: list(spec.noise).index(job[1].level))
         for why, count in stale.items():
             self.say(f"robustness: {count} runs stale ({why})")
+        return runs, jobs, without_cell
+
+    def run_robustness(self, done: dict[tuple[str, str], dict]) -> list[dict[str, Any]]:
+        """Every (obstacle, level, seed, mode) run of the suite's `robustness:` section, finished
+        ones kept (`robustness.load_run`), the rest one per worker."""
+        runs, jobs, _ = self.robustness_jobs(done)
         self.say(f"robustness: {len(runs) - len(jobs)} of {len(runs)} runs kept, running {len(jobs)} ...")
         if jobs:
             try:
@@ -370,6 +381,23 @@ class SuiteRun:
             for (index, _), record in zip(jobs, results):
                 runs[index] = record
         return [r for r in runs if r is not None]
+
+    def report_only(self) -> dict[str, Any]:
+        """results.json from what is on disk, computing nothing (`bench-suite --report-only`):
+        the finished cells, and the robustness runs finished from them; the cells and runs still
+        to make are counted (`cells_pending`, `runs_pending`), so the tables of a suite made over
+        several sittings can be read between them."""
+        done = {}
+        for obstacle, method in self.suite.cells:
+            cell = self.load_cell(obstacle, method)
+            if cell is not None:
+                done[(obstacle, method)] = cell
+        self.cells_pending = len(self.suite.cells) - len(done)
+        if self.suite.robustness is not None:
+            runs, _, without_cell = self.robustness_jobs(done)
+            self.robustness_runs = [r for r in runs if r is not None]
+            self.robustness_pending = len(runs) - len(self.robustness_runs) + without_cell
+        return self.write_results(done)
 
     def max_height(self, done: dict[tuple[str, str], dict]) -> dict[str, Any]:
         """Bisection on the step height: the tallest step the shipped controller climbs with
@@ -416,7 +444,8 @@ class SuiteRun:
                     # same way).
                     "wall_s": round(sum(c.get("cell_wall_s", 0.0) for c in cells + probes), 1),
                     # the worker counts the cells were computed with (a rerun may use others)
-                    "workers": sorted({c.get("workers", getattr(self.executor, "workers", 1)) for c in cells + probes})}
+                    "workers": sorted({c.get("workers", getattr(self.executor, "workers", 1)) for c in cells + probes}),
+                    "cells_pending": self.cells_pending}
         if max_height is not None:
             document["max_height"] = {**max_height, "cells": probes}
         if self.robustness_runs:
