@@ -175,6 +175,19 @@ def test_a_suite_runs_its_robustness_runs_once_and_reports_them(course, tmp_path
     assert "| `flat_short` | 1/1 | 1/1 |" in text and "open-loop replay vs closed loop" in text
 
 
+def put_finished_cell(run: SuiteRun, course: dict) -> None:
+    """The tiny suite's cell on disk as finished: the course's plan, with the metrics the cells'
+    table of results.md reads, so only the robustness runs simulate."""
+    directory = cell_dir(run.out, "flat_short", "beam1")
+    shutil.copytree(course["plan"].parent, directory)
+    cell = {"obstacle": "flat_short", "family": "file", "method": "beam1", "planner": "beam", "width": 1, "success": True,
+            "footsteps": 1, "plan": "cells/flat_short__beam1/plan.json", "inputs": run.inputs("flat_short", "beam1"),
+            "sim_time_s": 1.0, "time_to_goal_s": 1.0, "planning_wall_s": 1.0, "rollouts": 5, "min_cg_margin_m": None,
+            "max_torque_fraction": None, "max_body_tilt_deg": None, "noisy_replays": 0, "noisy_replay_successes": 0,
+            "failure_kind": None}
+    (directory / "cell.json").write_text(json.dumps(cell))
+
+
 class InterruptedAfterFirst(SerialExecutor):
     """Makes the first item of a map, then is interrupted as a worker pool is by Ctrl-C."""
 
@@ -195,13 +208,8 @@ def test_an_interrupted_suite_writes_the_tables_of_the_runs_it_finished(course, 
 
     def suite_run(executor) -> SuiteRun:
         run = SuiteRun(load_suite(suite), tmp_path / "out", executor, say=lambda _: None, params_path=PARAMS)
-        directory = cell_dir(run.out, "flat_short", "beam1")
-        if not directory.exists():
-            shutil.copytree(course["plan"].parent, directory)
-            cell = {"obstacle": "flat_short", "family": "file", "method": "beam1", "planner": "beam", "width": 1,
-                    "success": True, "footsteps": 1, "plan": "cells/flat_short__beam1/plan.json",
-                    "inputs": run.inputs("flat_short", "beam1")}
-            (directory / "cell.json").write_text(json.dumps(cell))
+        if not cell_dir(run.out, "flat_short", "beam1").exists():
+            put_finished_cell(run, course)
         return run
 
     with pytest.raises(KeyboardInterrupt):
@@ -226,16 +234,7 @@ def test_bench_suite_interrupted_writes_its_report_and_exits_130(course, tmp_pat
     suite.write_text(SUITE.format(terrain=course["terrain_path"]).replace("seeds: [1], modes: [open_loop, closed_loop]",
                                                                           "seeds: [1, 2], modes: [open_loop]"))
     out = tmp_path / "out"
-    run = SuiteRun(load_suite(suite), out, SerialExecutor(), params_path=PARAMS)
-    directory = cell_dir(out, "flat_short", "beam1")
-    shutil.copytree(course["plan"].parent, directory)
-    cell = {"obstacle": "flat_short", "family": "file", "method": "beam1", "planner": "beam", "width": 1, "success": True,
-            "footsteps": 1, "plan": "cells/flat_short__beam1/plan.json", "inputs": run.inputs("flat_short", "beam1"),
-            # the metrics the cells' table reads (results.md is written from them too)
-            "sim_time_s": 1.0, "time_to_goal_s": 1.0, "planning_wall_s": 1.0, "rollouts": 5, "min_cg_margin_m": None,
-            "max_torque_fraction": None, "max_body_tilt_deg": None, "noisy_replays": 0, "noisy_replay_successes": 0,
-            "failure_kind": None}
-    (directory / "cell.json").write_text(json.dumps(cell))
+    put_finished_cell(SuiteRun(load_suite(suite), out, SerialExecutor(), params_path=PARAMS), course)
     monkeypatch.setattr(cli, "make_executor", lambda workers: InterruptedAfterFirst())
     result = CliRunner().invoke(cli.app, ["bench-suite", "--suite", str(suite), "--out", str(out), "--params", str(PARAMS),
                                           "--workers", "1", "--quiet"])
@@ -260,15 +259,7 @@ def test_report_only_writes_the_tables_of_what_is_on_disk_and_counts_the_rest(co
     assert nothing["cells"] == [] and nothing["cells_pending"] == 1 and "robustness" not in nothing
     monkeypatch.undo()
 
-    run = SuiteRun(load_suite(suite), out, SerialExecutor(), params_path=PARAMS)
-    directory = cell_dir(out, "flat_short", "beam1")
-    shutil.copytree(course["plan"].parent, directory)
-    cell = {"obstacle": "flat_short", "family": "file", "method": "beam1", "planner": "beam", "width": 1, "success": True,
-            "footsteps": 1, "plan": "cells/flat_short__beam1/plan.json", "inputs": run.inputs("flat_short", "beam1"),
-            "sim_time_s": 1.0, "time_to_goal_s": 1.0, "planning_wall_s": 1.0, "rollouts": 5, "min_cg_margin_m": None,
-            "max_torque_fraction": None, "max_body_tilt_deg": None, "noisy_replays": 0, "noisy_replay_successes": 0,
-            "failure_kind": None}
-    (directory / "cell.json").write_text(json.dumps(cell))
+    put_finished_cell(SuiteRun(load_suite(suite), out, SerialExecutor(), params_path=PARAMS), course)
     with pytest.raises(KeyboardInterrupt):
         SuiteRun(load_suite(suite), out, InterruptedAfterFirst(), params_path=PARAMS).run()
     (out / "results.json").unlink()
