@@ -15,16 +15,19 @@ obstacles:
 methods:
   - {name: beam10, planner: beam, width: 10, fallback_width: 30}   # width 30 only where 10 dead-ends
   # Robust plans (issue 12): legs and body kept 5 mm from the terrain in every planned move, and
-  # footholds 20 mm from a box's rim: the foot's 8 mm radius, mild's 3 mm box error, and the
-  # 5-9 mm (median-p90) a closed-loop foot lands from its target. With 12 mm a foot landing short
-  # sat on the rim, slid off it over the next moves and a rear tibia met the box (session 12).
+  # footholds 30 mm from a box's rim: the foot's 8 mm radius, mild's 3 mm box error, the 5-9 mm
+  # (median-p90) a closed-loop foot lands from its target, and the 10-15 mm a support foot slides
+  # while another steps up. With 12 mm a foot landing short sat on the rim, slid off it over the
+  # next moves and a rear tibia met the box (session 12); with 20 mm the right rear foot, planted
+  # 20-22 mm past the rim of the 4 and 6 cm steps, slid back while the left rear stepped up and its
+  # tibia met the rim (6 of the 13 falls at mild; session 18).
   # Every planned move must also succeed in 3 perturbed copies of the planner's world (friction,
   # masses, torque caps and servo noise drawn from `mild`; session 14): a move that
   # only just stays under the slip limit without noise is a coin toss with it. The four-heights
   # plan made so climbed 8 of 10 closed-loop runs at mild, against 3 of 10 (ad-hoc sweep).
   # The closed loop's replans search with the same margins (the plan file's settings), but
   # judge each move by one noise-free simulation (`ExecuteSettings.replan_perturbed_worlds`).
-  - {name: robust10, planner: beam, width: 10, fallback_width: 30, clearance_m: 0.005, edge_clearance_m: 0.020,
+  - {name: robust10, planner: beam, width: 10, fallback_width: 30, clearance_m: 0.005, edge_clearance_m: 0.030,
      perturbed_worlds: 3, perturbed_noise: mild}
 replay_noise_seeds: 0   # the noisy open-loop replays are the robustness runs' open_loop mode
 gifs: false
