@@ -138,8 +138,8 @@ def test_value_fit_is_reproduced_from_the_labels():
 
 def test_the_readmes_count_of_stuck_runs_is_the_committed_records(monkeypatch: pytest.MonkeyPatch):
     """README "What running out of moves is": scripts/stuck_runs.py on the committed robustness
-    runs (records only, nothing simulated) finds every `mild` run out of moves, and 14 of the 31
-    at `hard`, stuck behind a foot."""
+    runs (records only, nothing simulated; session 18's partial suite, no `hard` run made yet)
+    finds 3 of the 4 `mild` runs out of moves stuck behind a foot."""
     import importlib.util
     import sys
 
@@ -148,7 +148,7 @@ def test_the_readmes_count_of_stuck_runs_is_the_committed_records(monkeypatch: p
     monkeypatch.setitem(sys.modules, "stuck_runs", stuck_runs)  # its dataclass looks its module up there
     spec.loader.exec_module(stuck_runs)
     mild, hard = (stuck_runs.count_stuck(ROOT / "results" / "robustness", level) for level in ("mild", "hard"))
-    assert (len(mild.stuck), mild.out_of_moves) == (11, 11)
-    assert (len(hard.stuck), hard.out_of_moves) == (14, 31)
-    assert sum(1 for obstacle, _, _ in mild.stuck if obstacle.startswith("four_heights")) == 7
-    assert mild.root_failures.most_common(1) == [("clearance", 679)]
+    assert (len(mild.stuck), mild.out_of_moves) == (3, 4)
+    assert (len(hard.stuck), hard.out_of_moves) == (0, 0)
+    assert sum(1 for obstacle, _, _ in mild.stuck if obstacle.startswith("irregular")) == 3
+    assert mild.root_failures.most_common(1) == [("clearance", 219)]
