@@ -62,7 +62,7 @@ from quadclimb.lowlevel.policy_search import SearchSettings
 from quadclimb.lowlevel.tasks import load_tasks
 from quadclimb.lowlevel.training import TrainingRun, evaluate_params, train
 from quadclimb.media import MediaDependencyError, render_start_pose
-from quadclimb.parallel import Executor, make_executor
+from quadclimb.parallel import Executor, SerialExecutor, make_executor
 from quadclimb.progress import progress_bars
 from quadclimb.resources import configs_dir, repo_relative
 from quadclimb.scenarios import load_noise_level
@@ -536,7 +536,7 @@ def bench_suite(
     out_dir = out or Path("results") / spec.name
     if report_only:
         with bad_input_exits():
-            document = SuiteRun(spec, out_dir, make_executor(1), say=lambda line: typer.echo(line, err=True),
+            document = SuiteRun(spec, out_dir, SerialExecutor(), say=lambda line: typer.echo(line, err=True),
                                 params_path=params or _default_params()).report_only()
         write_report(out_dir)
         runs = document.get("robustness", {})

@@ -83,8 +83,8 @@ def robustness_markdown(section: dict[str, Any] | None) -> list[str]:
              "| family | mode | noise | climbs | rate | failure kinds | footsteps (median, climbs) | replans (median) | wall per climb (median) |",
              "|---|---|---|---|---|---|---|---|---|"]
     if pending := section.get("runs_pending", 0):
-        lines[3:3] = [f"**Partial: {pending} of {pending + len(runs)} runs not made yet** (the suite was interrupted; the same "
-                      f"`bench-suite` command continues it). The rates below are of the runs made.", ""]
+        lines[3:3] = [f"**Partial: {pending} of {pending + len(runs)} runs not made yet** (the same `bench-suite` command "
+                      f"makes them). The rates below are of the runs made.", ""]
     level_order = {Path(level).stem: i for i, level in enumerate(section["noise"])}
     for r in sorted(section["rates"], key=lambda r: (r["family"], level_order.get(r["noise"], 0), r["mode"] != "open_loop")):
         kinds = ", ".join(f"{k} {n}" for k, n in r["failure_kinds"].items()) or "-"
