@@ -95,7 +95,7 @@ class SuiteRun:
         self._method_params: dict[str, tuple[Path, ControllerParams]] = {}
         self.recomputed: list[tuple[str, str]] = []  # cells this run computed (not loaded)
         self.robustness_runs: list[dict[str, Any]] = []  # after `run`, with a robustness section
-        self.robustness_pending = 0  # robustness runs not made when the run was interrupted
+        self.robustness_pending = 0  # robustness runs still to make (an interrupted run, `report_only`)
         self.cells_pending = 0  # cells not finished (`report_only`)
         self.stale: dict[tuple[str, str], str] = {}  # cells found stale, and why
 
@@ -375,8 +375,7 @@ class SuiteRun:
                 # Each run wrote its record when it finished; those on disk are this sitting's work.
                 for index, job in jobs:
                     runs[index] = rb.load_run(Path(job.record_path), job.inputs)[0]
-                self.robustness_runs = [r for r in runs if r is not None]
-                self.robustness_pending = len(runs) - len(self.robustness_runs)
+                self._keep_runs_made(runs)
                 raise
             for (index, _), record in zip(jobs, results):
                 runs[index] = record
@@ -395,9 +394,13 @@ class SuiteRun:
         self.cells_pending = len(self.suite.cells) - len(done)
         if self.suite.robustness is not None:
             runs, _, without_cell = self.robustness_jobs(done)
-            self.robustness_runs = [r for r in runs if r is not None]
-            self.robustness_pending = len(runs) - len(self.robustness_runs) + without_cell
+            self._keep_runs_made(runs, without_cell)
         return self.write_results(done)
+
+    def _keep_runs_made(self, runs: list[dict[str, Any] | None], without_cell: int = 0) -> None:
+        """The records made (None: still to make) as the robustness section results.json gets."""
+        self.robustness_runs = [r for r in runs if r is not None]
+        self.robustness_pending = len(runs) - len(self.robustness_runs) + without_cell
 
     def max_height(self, done: dict[tuple[str, str], dict]) -> dict[str, Any]:
         """Bisection on the step height: the tallest step the shipped controller climbs with
