@@ -45,6 +45,7 @@ from quadclimb.cli_options import (
     QuietOption,
     RayAddressOption,
     ScenarioNoiseOption,
+    SlipToleranceOption,
     SurfaceDistanceOption,
     WorkersOption,
 )
@@ -450,6 +451,7 @@ def plan(
     edge_clearance: EdgeClearanceOption = None,
     perturbed_worlds: PerturbedWorldsOption = None,
     perturbed_noise: PerturbedNoiseOption = None,
+    slip_tolerance: SlipToleranceOption = None,
     out: OutOption = None,
     gif: GifOption = None,
     quiet: QuietOption = False,
@@ -492,6 +494,7 @@ def plan(
                 edge_clearance=edge_clearance,
                 perturbed_worlds=perturbed_worlds,
                 perturbed_noise=perturbed_noise,
+                slip_tolerance=slip_tolerance,
             )
     best = result.best
     verdict = "reached the goal" if result.success else f"did not reach the goal ({result.search.stop_reason})"
@@ -614,6 +617,7 @@ def execute_command(
     edge_clearance: EdgeClearanceOption = None,
     perturbed_worlds: PerturbedWorldsOption = None,
     perturbed_noise: PerturbedNoiseOption = None,
+    slip_tolerance: SlipToleranceOption = None,
     workers: WorkersOption = DEFAULT_WORKERS,
     backend: BackendOption = Backend.local,
     ray_address: RayAddressOption = None,
@@ -654,6 +658,7 @@ def execute_command(
                 edge_clearance=edge_clearance,
                 perturbed_worlds=perturbed_worlds,
                 perturbed_noise=perturbed_noise,
+                slip_tolerance=slip_tolerance,
                 on_depth=lambda depth, beam, best: steps.note(plan=f"nominal plan depth {depth}"),
                 on_footstep=lambda run: steps.update(completed=len(run.footsteps)),
             )

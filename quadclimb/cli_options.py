@@ -121,6 +121,13 @@ EdgeClearanceOption = Annotated[
                  help="m that a foothold must keep from a box's rim (closer placements are screened out; default 0.0005). "
                  "A robust plan's margin for boxes a few mm from where the terrain file has them."),
 ]
+SlipToleranceOption = Annotated[
+    Optional[float],
+    typer.Option("--slip-tolerance", min=0.001, max=0.05,
+                 help="m that a support foot may drift from where it started in a planned move, without noise and in each "
+                 "perturbed world (a move drifting more fails; default 0.010). A robust plan's margin under the closed "
+                 "loop's 15 mm slip limit."),
+]
 PerturbedWorldsOption = Annotated[
     Optional[int],
     typer.Option("--perturbed-worlds", min=0, max=10,

@@ -346,6 +346,10 @@ def test_plan_searches_with_the_values_own_gamma(tmp_path: Path):
     assert robust.exit_code == 1, robust.output
     recorded = json.loads((tmp_path / "s" / "plan.json").read_text())["settings"]
     assert recorded["clearance_m"] == 0.005 and recorded["lookahead"]["edge_clearance"] == 0.012
+    assert recorded["slip_tolerance_m"] == 0.010  # the default
+    slipless = runner.invoke(app, [*base, "--slip-tolerance", "0.006", "-o", str(tmp_path / "s6")])
+    assert slipless.exit_code == 1, slipless.output
+    assert json.loads((tmp_path / "s6" / "plan.json").read_text())["settings"]["slip_tolerance_m"] == 0.006
     screenless = runner.invoke(app, [*base, "--no-screen", "--edge-clearance", "0.012", "-o", str(tmp_path / "t")])
     assert screenless.exit_code == 2 and "--edge-clearance" in screenless.stderr and not (tmp_path / "t").exists()
     checked = runner.invoke(app, [*base, "--perturbed-worlds", "2", "--perturbed-noise", "hard", "-o", str(tmp_path / "u")])

@@ -254,6 +254,9 @@ def test_a_bad_noise_file_is_one_line_and_exit_2(course, tmp_path: Path):
     assert margins.exit_code == 2, margins.output
     (line,) = margins.stderr.splitlines()
     assert "--clearance" in line and "--plan" in line and not (tmp_path / "run").exists()
+    slip = runner.invoke(app, ["execute", "--obstacle", str(course["terrain"].path), "--noise", "mild", "--seed", "0",
+                               "--workers", "1", "--plan", str(course["plan_json"]), "--slip-tolerance", "0.006", "-o", str(tmp_path / "run")])
+    assert slip.exit_code == 2 and "--slip-tolerance" in slip.stderr and not (tmp_path / "run").exists()
 
 
 def test_replans_search_with_the_settings_of_the_plan_followed(course):

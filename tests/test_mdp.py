@@ -138,6 +138,27 @@ def test_a_clearance_fails_moves_that_pass_closer_to_the_terrain_and_zero_is_the
     assert plain.info["record"].status != "clearance"
 
 
+def test_a_slip_tolerance_fails_planned_moves_whose_support_feet_drift_more(step_mdp):
+    # From the root of step2_6cm, placement 3 lets a support foot drift about 6 mm and placement 1
+    # about 2 mm: a 4 mm tolerance fails the first as a support slip and keeps the second; the
+    # default (10 mm, the move's own limit) reaches both.
+    terrain = load_terrain(resolve_obstacle("step2_6cm"))
+    assert PlannerSettings().slip_tolerance_m == 0.010 and step_mdp.limits.slip_tolerance == 0.010
+    strict = FootstepMDP(terrain, PARAMS, dataclasses.replace(PlannerSettings(), slip_tolerance_m=0.004))
+    try:
+        assert strict.limits.slip_tolerance == 0.004
+        root = strict.root()
+        drifted = strict.step(root, strict.actions(root)[3])
+        assert drifted.terminal and not drifted.success and drifted.info["record"].status == "support_slip"
+        assert drifted.info["record"].outcome.max_support_drift > 0.004
+        steady = strict.step(root, strict.actions(root)[1])
+        assert steady.info["record"].status == "reached"
+    finally:
+        strict.close()
+    plain = step_mdp.step(step_mdp.root(), step_mdp.actions(step_mdp.root())[3])
+    assert plain.info["record"].status == "reached" and 0.004 < plain.info["record"].outcome.max_support_drift < 0.010
+
+
 def test_suboptimal_rules_cover_the_paper_kinds(step_mdp):
     root = step_mdp.root()
     best = step_mdp.actions(root)[9]

@@ -154,6 +154,8 @@ def test_a_killed_run_keeps_its_finished_cells(tmp_path: Path):
         (("width: 2}", "width: 2, clearance_m: -0.001}"), "methods[1].clearance_m"),
         (("width: 2}", "width: 2, edge_clearance_m: 0.5}"), "methods[1].edge_clearance_m"),
         (("width: 2}", "width: 2, clearance_m: five}"), "methods[1].clearance_m"),
+        (("width: 2}", "width: 2, slip_tolerance_m: 0}"), "methods[1].slip_tolerance_m"),
+        (("planner: greedy}", "planner: rrt, slip_tolerance_m: 0.006}"), "methods[0].slip_tolerance_m"),
         (("width: 2}", "width: 2, perturbed_worlds: -1}"), "methods[1].perturbed_worlds"),
         (("width: 2}", "width: 2, perturbed_worlds: 1.5}"), "methods[1].perturbed_worlds"),
         (("width: 2}", "width: 2, perturbed_noise: nosuch}"), "methods[1].perturbed_noise"),
@@ -312,6 +314,7 @@ def test_planner_settings_recorded_before_a_field_existed_keep_their_cells(tmp_p
     path = cell_dir(run.out, "step4cm", "beam2") / "cell.json"
     cell = json.loads(path.read_text())
     del cell["inputs"]["planner_settings"]["clearance_m"]
+    del cell["inputs"]["planner_settings"]["slip_tolerance_m"]  # nor `slip_tolerance_m` (session 19): 10 mm
     path.write_text(json.dumps(cell))
     assert SuiteRun(run.suite, run.out, SerialExecutor()).load_cell("step4cm", "beam2") is not None
     cell["inputs"]["planner_settings"]["clearance_m"] = 0.005
@@ -326,10 +329,11 @@ def test_a_methods_margins_are_its_cells_planner_settings_and_only_its_own(tmp_p
     run = finished_tiny(tmp_path)
     suite = tmp_path / "robust.yaml"
     suite.write_text(TINY.replace("width: 2}", "width: 2}\n  - {name: robust, planner: beam, width: 2, clearance_m: 0.005, "
-                                  "edge_clearance_m: 0.012, perturbed_worlds: 2, perturbed_noise: hard}"))
+                                  "edge_clearance_m: 0.012, perturbed_worlds: 2, perturbed_noise: hard, slip_tolerance_m: 0.006}"))
     robust = SuiteRun(load_suite(suite), run.out, SerialExecutor())
     settings = robust.settings_for(robust.suite.method("robust"))
     assert settings.clearance_m == 0.005 and settings.lookahead.edge_clearance == 0.012
+    assert settings.slip_tolerance_m == 0.006 and run.settings.slip_tolerance_m == 0.010
     assert settings.perturbed_worlds == 2 and settings.perturbed_noise == "hard"
     assert run.settings.perturbed_worlds == 0  # the other methods' plans are judged by one simulation
     assert robust.settings_for(robust.suite.method("beam2")) == run.settings

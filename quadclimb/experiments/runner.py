@@ -198,7 +198,7 @@ class SuiteRun:
         """The planner settings of `method`'s cells: the suite run's, with the method's margins."""
         try:
             return with_margins(self.settings, method.clearance_m, method.edge_clearance_m, method.perturbed_worlds,
-                                method.perturbed_noise)
+                                method.perturbed_noise, method.slip_tolerance_m)
         except ValueError:  # an edge clearance is a screen: not with the exhaustive planner
             index = [m.name for m in self.suite.methods].index(method.name)
             raise ConfigError(self.suite.path, f"methods[{index}].edge_clearance_m", "the screened planner (not --no-screen)") from None
@@ -486,7 +486,8 @@ def describe(cell: dict[str, Any]) -> str:
 
 def _method_dict(method: MethodSpec) -> dict[str, Any]:
     plain = json.loads(json.dumps(asdict(method)))
-    for later in ("fallback_width", "clearance_m", "edge_clearance_m", "perturbed_worlds", "perturbed_noise", "params"):
+    for later in ("fallback_width", "clearance_m", "edge_clearance_m", "perturbed_worlds", "perturbed_noise", "slip_tolerance_m",
+                  "params"):
         if plain[later] is None:
             del plain[later]  # as cells recorded methods before the option existed
     return plain

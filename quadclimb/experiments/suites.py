@@ -108,6 +108,7 @@ class MethodSpec:
     edge_clearance_m: float | None = None  # None: the planner's defaults
     perturbed_worlds: int | None = None  # beam, greedy: moves must also succeed in perturbed worlds
     perturbed_noise: str | None = None  # drawn from this noise level (`PlannerSettings.perturbed_worlds`)
+    slip_tolerance_m: float | None = None  # beam, greedy: a planned move's support-foot drift limit
     budget_factor: float = 10.0  # rrt: wall budget = factor x the reference cell's planning time
     budget_of: str | None = None  # rrt: the method whose cell on the same obstacle is the reference
     budget_s: float | None = None  # rrt: or a fixed budget
@@ -320,7 +321,8 @@ def method_params_path(params: str, suite_file: Path) -> Path:
 def _method(entry: Any, index: int, file: Path) -> MethodSpec:
     key = f"methods[{index}]"
     entry = check_mapping(entry, file, key, {"name", "planner", "width", "fallback_width", "value", "budget", "clearance_m",
-                                             "edge_clearance_m", "perturbed_worlds", "perturbed_noise", "params"})
+                                             "edge_clearance_m", "perturbed_worlds", "perturbed_noise", "slip_tolerance_m",
+                                             "params"})
     name = entry.get("name")
     if not isinstance(name, str) or not name or "/" in name:
         raise ConfigError(file, f"{key}.name", f"a method name (no '/'), got {name!r}")
@@ -341,12 +343,14 @@ def _method(entry: Any, index: int, file: Path) -> MethodSpec:
     if fallback is not None and (planner != "beam" or isinstance(fallback, bool) or not isinstance(fallback, int) or fallback <= width):
         raise ConfigError(file, f"{key}.fallback_width", f"with planner beam, an integer wider than width {width}, got {fallback!r}")
     margins = {}
-    for margin in ("clearance_m", "edge_clearance_m", "perturbed_worlds", "perturbed_noise"):
+    for margin in ("clearance_m", "edge_clearance_m", "perturbed_worlds", "perturbed_noise", "slip_tolerance_m"):
         if margin in entry and planner == "rrt":
             raise ConfigError(file, f"{key}.{margin}", "no value with planner rrt (a margin of the beam and greedy planners)")
     for margin in ("clearance_m", "edge_clearance_m"):
         if margin in entry:
             margins[margin] = check_number(entry[margin], file, f"{key}.{margin}", 0.0, 0.05)
+    if "slip_tolerance_m" in entry:
+        margins["slip_tolerance_m"] = check_number(entry["slip_tolerance_m"], file, f"{key}.slip_tolerance_m", 0.001, 0.05)
     if "perturbed_worlds" in entry:
         worlds = entry["perturbed_worlds"]
         if isinstance(worlds, bool) or not isinstance(worlds, int) or not 0 <= worlds <= 10:

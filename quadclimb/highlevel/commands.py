@@ -59,12 +59,13 @@ def planner_settings(
     edge_clearance: float | None = None,
     perturbed_worlds: int | None = None,
     perturbed_noise: str | None = None,
+    slip_tolerance: float | None = None,
 ) -> PlannerSettings:
     """The planner's settings from the command line's options; `exhaustive` (`--no-screen`):
     no screens, no lazy expansion, no early ends: every placement simulated to its end.
     `clearance` (m, `--clearance`) and `edge_clearance` (m, `--edge-clearance`, a screen, so not
     with `exhaustive`), `perturbed_worlds` and `perturbed_noise` (`--perturbed-worlds`,
-    `--perturbed-noise`): see `with_margins`."""
+    `--perturbed-noise`), `slip_tolerance` (m, `--slip-tolerance`): see `with_margins`."""
     if actions not in ACTION_GRIDS:
         raise ConfigError("<command line>", "--actions", f"one of {sorted(ACTION_GRIDS)} placements")
     dx, dy = ACTION_GRIDS[actions]
@@ -75,20 +76,22 @@ def planner_settings(
     if gamma is not None:
         settings = replace(settings, gamma=gamma)
     try:
-        return with_margins(settings, clearance, edge_clearance, perturbed_worlds, perturbed_noise)
+        return with_margins(settings, clearance, edge_clearance, perturbed_worlds, perturbed_noise, slip_tolerance)
     except ValueError:
         raise ConfigError("<command line>", "--edge-clearance", "the screened planner (it is a screen), not with --no-screen") from None
 
 
 def with_margins(settings: PlannerSettings, clearance: float | None, edge_clearance: float | None,
-                 perturbed_worlds: int | None = None, perturbed_noise: str | None = None) -> PlannerSettings:
+                 perturbed_worlds: int | None = None, perturbed_noise: str | None = None,
+                 slip_tolerance: float | None = None) -> PlannerSettings:
     """`settings` with a robust plan's margins (issue 12), None keeping the setting as it is:
     `clearance` m that every non-foot link keeps from the terrain in a planned move
     (`PlannerSettings.clearance_m`), `edge_clearance` m that a foothold keeps from a box's rim
     (the `on_edge` screen's `LookaheadSettings.edge_clearance`; needs the screens), and the
     perturbed copies of the world every move must also succeed in (`perturbed_worlds`, drawn from
     the noise level `perturbed_noise`, a name or file, read here so that a bad one is one
-    ConfigError before anything is simulated)."""
+    ConfigError before anything is simulated), and `slip_tolerance` m that a support foot may
+    drift in a planned move (`PlannerSettings.slip_tolerance_m`)."""
     if perturbed_noise is not None:
         load_noise_level(perturbed_noise)
         settings = replace(settings, perturbed_noise=str(perturbed_noise))
@@ -96,6 +99,8 @@ def with_margins(settings: PlannerSettings, clearance: float | None, edge_cleara
         settings = replace(settings, perturbed_worlds=int(perturbed_worlds))
     if clearance is not None:
         settings = replace(settings, clearance_m=float(clearance))
+    if slip_tolerance is not None:
+        settings = replace(settings, slip_tolerance_m=float(slip_tolerance))
     if edge_clearance is not None:
         if settings.lookahead is None:
             raise ValueError("an edge clearance needs the screened planner (lookahead settings)")
@@ -245,12 +250,13 @@ def run_plan(
     edge_clearance: float | None = None,
     perturbed_worlds: int | None = None,
     perturbed_noise: str | None = None,
+    slip_tolerance: float | None = None,
 ) -> tuple[PlanResult, Path]:
     """Plan, write the plan directory (`out`, default `default_plan_dir`) and, with `gif`, render
     the plan's open-loop replay to that file. `on_depth` and `on_moves` as in `plan_footsteps`;
     `executor` the caller's (kept open), else `make_executor(workers)` for the search;
     `fallback_width` as in `plan_footsteps`; `clearance`, `edge_clearance`, `perturbed_worlds`,
-    `perturbed_noise` as in `planner_settings`.
+    `perturbed_noise`, `slip_tolerance` as in `planner_settings`.
 
     Interrupted (KeyboardInterrupt, or SIGTERM made one by the CLI) once the search has started,
     it still writes the best plan so far, its `totals.stop_reason` "interrupted", then re-raises
@@ -265,7 +271,7 @@ def run_plan(
         raise ConfigError("<command line>", "--gamma", f"the value's own gamma {fit.gamma:g} ({value_path}), or no --gamma")
     settings = planner_settings(actions, max_steps, gamma=fit.gamma, exhaustive=exhaustive, clearance=clearance,
                                 edge_clearance=edge_clearance, perturbed_worlds=perturbed_worlds,
-                                perturbed_noise=perturbed_noise)
+                                perturbed_noise=perturbed_noise, slip_tolerance=slip_tolerance)
     out_dir = out or default_plan_dir(path)
 
     def save(result: PlanResult) -> Path:

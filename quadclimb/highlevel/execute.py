@@ -1109,12 +1109,13 @@ def run_execute(
     edge_clearance: float | None = None,
     perturbed_worlds: int | None = None,
     perturbed_noise: str | None = None,
+    slip_tolerance: float | None = None,
 ) -> ExecutionResult:
     """`quadclimb execute`: read and check every input (ConfigError / ArtifactError, one line,
     before anything is simulated), then `execute`. `plan_json` must be a plan of `obstacle`'s
     terrain file (its sha256 is checked); the replans search with that plan's own planner
     settings (`plan_settings`), else with those of `quadclimb plan` with `clearance`,
-    `edge_clearance`, `perturbed_worlds` and `perturbed_noise` (`commands.planner_settings`)
+    `edge_clearance`, `perturbed_worlds`, `perturbed_noise` and `slip_tolerance` (`commands.planner_settings`)
     and the value's own gamma, with `settings.replan_perturbed_worlds` perturbed worlds."""
     if seed < 0:
         raise ConfigError("<command line>", "--seed", f"a non-negative integer, got {seed}")
@@ -1126,10 +1127,12 @@ def run_execute(
     plan = None
     if plan_json is None:
         planner = command_planner_settings(gamma=fit.gamma, clearance=clearance, edge_clearance=edge_clearance,
-                                           perturbed_worlds=perturbed_worlds, perturbed_noise=perturbed_noise)
+                                           perturbed_worlds=perturbed_worlds, perturbed_noise=perturbed_noise,
+                                           slip_tolerance=slip_tolerance)
     else:
         for option, given in (("--clearance", clearance), ("--edge-clearance", edge_clearance),
-                              ("--perturbed-worlds", perturbed_worlds), ("--perturbed-noise", perturbed_noise)):
+                              ("--perturbed-worlds", perturbed_worlds), ("--perturbed-noise", perturbed_noise),
+                              ("--slip-tolerance", slip_tolerance)):
             if given is not None:
                 raise ConfigError("<command line>", option, "no value with --plan (replans search with the plan's own settings)")
         plan = load_plan(plan_json)

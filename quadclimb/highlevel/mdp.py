@@ -77,6 +77,12 @@ class PlannerSettings:
     # 0: the paper's planner, where only a touch fails a move). Clearance to spare is what lets a
     # plan survive boxes a few mm off and a state a few mm from the plan's (issue 12).
     clearance_m: float = 0.0
+    # m a support foot may drift from where it started in a planned move (`MoveLimits.slip_tolerance`),
+    # in the planner's world and in each perturbed one. The closed loop's safety monitor allows 15 mm
+    # (`ExecuteSettings.slip_tolerance_m`); a move planned at 7-10 mm of drift without noise ended in
+    # a support slip in 10% of the closed-loop runs that made it at `mild`, one under 4 mm in 1%
+    # (session 19), so a robust plan asks for less than the default.
+    slip_tolerance_m: float = 0.010
     # Moves that must also succeed in perturbed copies of the planner's world (issue 12): each
     # move reached here is run again from the same state in `perturbed_worlds` worlds whose
     # dynamics are drawn from the noise level `perturbed_noise` (its seeds `perturbed_first_seed`,
@@ -188,7 +194,8 @@ class FootstepMDP:
         self.cfg = terrain
         self.params = params
         self.settings = settings
-        self.limits = limits if limits is not None else MoveLimits(early_ends=settings.early_ends, clearance=settings.clearance_m)
+        self.limits = limits if limits is not None else MoveLimits(early_ends=settings.early_ends, clearance=settings.clearance_m,
+                                                                              slip_tolerance=settings.slip_tolerance_m)
         self.world = World(terrain)
         self.kin = get_kinematics(self.world.robot)
         self.lookahead = None if settings.lookahead is None else Lookahead(self.kin, self.world.terrain, settings.lookahead, params.rho8)
