@@ -349,7 +349,9 @@ def test_plan_searches_with_the_values_own_gamma(tmp_path: Path):
     assert recorded["slip_tolerance_m"] == 0.010  # the default
     slipless = runner.invoke(app, [*base, "--slip-tolerance", "0.006", "-o", str(tmp_path / "s6")])
     assert slipless.exit_code == 1, slipless.output
-    assert json.loads((tmp_path / "s6" / "plan.json").read_text())["settings"]["slip_tolerance_m"] == 0.006
+    # One footstep never reaches the goal, so the search ran again at the default tolerance, and says so.
+    document = json.loads((tmp_path / "s6" / "plan.json").read_text())
+    assert document["settings"]["slip_tolerance_m"] == 0.010 and document["totals"]["slip_fallback_from"] == 0.006
     screenless = runner.invoke(app, [*base, "--no-screen", "--edge-clearance", "0.012", "-o", str(tmp_path / "t")])
     assert screenless.exit_code == 2 and "--edge-clearance" in screenless.stderr and not (tmp_path / "t").exists()
     checked = runner.invoke(app, [*base, "--perturbed-worlds", "2", "--perturbed-noise", "hard", "-o", str(tmp_path / "u")])

@@ -382,6 +382,22 @@ def test_a_plan_with_no_move_surviving_the_perturbed_worlds_is_searched_again_wi
     assert fell_back.perturbed_moves > 0 and any(k.startswith("perturbed_") for k in fell_back.move_outcomes)
 
 
+def test_a_plan_with_no_move_within_the_slip_tolerance_is_searched_again_at_the_default():
+    # No placement from flat ground's start keeps every support foot within 0.1 mm: the plan is
+    # the default search's, its counts over both searches and the tolerance given up recorded;
+    # perturbed worlds are kept while the looser tolerance finds a plan.
+    cfg = load_terrain(resolve_obstacle("flat"))
+    base = planner_settings(9, max_steps=2)
+    plain = plan_footsteps(cfg, PARAMS, progress_heuristic, SerialExecutor(), width=2, settings=base)
+    assert plain.slip_fallback_from is None
+    fell_back = plan_footsteps(cfg, PARAMS, progress_heuristic, SerialExecutor(), width=2,
+                               settings=dataclasses.replace(base, slip_tolerance_m=0.0001))
+    assert [a.index for a in fell_back.best.path] == [a.index for a in plain.best.path] and fell_back.best.g == plain.best.g
+    assert fell_back.slip_fallback_from == 0.0001 and fell_back.settings.slip_tolerance_m == PlannerSettings().slip_tolerance_m
+    assert fell_back.perturbed_fallback_from is None
+    assert fell_back.moves_simulated >= 9 + plain.moves_simulated and fell_back.move_outcomes.get("support_slip", 0) >= 9
+
+
 def test_perturbed_worlds_are_drawn_from_seeds_no_robustness_run_is_judged_with():
     # Drawn from the seeds a suite judges runs with, a planning world would be a test world.
     from quadclimb.experiments.suites import load_suite

@@ -479,6 +479,9 @@ def write_plan(
             # the perturbed worlds asked for, when no plan had every move succeed in them and
             # this plan was searched again without (`settings` are that search's); else null
             "perturbed_fallback_from": result.perturbed_fallback_from,
+            # the slip tolerance asked for (m), when no plan kept every support foot within it
+            # and this plan was searched again at the default (`settings` are that search's)
+            "slip_fallback_from": result.slip_fallback_from,
         },
         "final_state": {
             "base_pos": final.omega[:3],
@@ -502,6 +505,8 @@ def _spared(totals: dict[str, Any]) -> str:
     screened = sum(totals["placements_screened"].values())
     perturbed = totals.get("perturbed_moves", 0)
     also = f"; {perturbed} runs of reached moves in perturbed worlds" if perturbed else ""
+    if totals.get("slip_fallback_from"):
+        also += f"; no plan whose support feet all drift under {1000 * totals['slip_fallback_from']:g} mm, so searched at the default"
     if totals.get("perturbed_fallback_from"):
         also += f"; no plan whose moves all succeed in {totals['perturbed_fallback_from']} perturbed worlds, so searched without"
     return f" ({screened} placements screened out, {totals['placements_skipped']} left unsimulated{also})"

@@ -240,6 +240,9 @@ class PlanResult:
     # The perturbed worlds asked for when a search with them found no plan and the plan was
     # searched again without (`plan_footsteps`); None when no such second search ran.
     perturbed_fallback_from: int | None = None
+    # The slip tolerance asked for (`PlannerSettings.slip_tolerance_m`, m) when a search with it
+    # found no plan and the plan was searched again with the default; None when none was.
+    slip_fallback_from: float | None = None
 
     @property
     def skipped(self) -> int:
@@ -295,30 +298,49 @@ def plan_footsteps(
     after each depth and `on_moves(moves simulated so far)` as moves finish (progress bars).
     Interrupted (KeyboardInterrupt) after the root, it raises `PlanInterrupted` with the plan so far.
 
-    With `settings.perturbed_worlds` (every move must also succeed in perturbed copies of the
-    world), a search that finds no plan at any of its widths runs again without them, and the
-    plan found so is returned with `perturbed_fallback_from` set (its `settings` those it was
-    searched with, the counts over both searches): the 6 cm step of the robustness suite has no
-    plan whose every move also succeeds in 3 worlds of `mild` (width 30 dead-ends at depth 14),
-    and a plan judged by one simulation is what the robot can follow there."""
-    result = _plan_footsteps(terrain, params, value, executor, width, settings, greedy, on_depth, on_moves, fallback_width)
-    if result.success or not settings.perturbed_worlds:
-        return result
-    first = result
+    A robust plan's margins that leave no plan are given up one at a time, the plan found so
+    recording which (its `settings` those it was found with, the counts over every search):
+    - a slip tolerance tighter than the default (`PlannerSettings.slip_tolerance_m`) is searched
+      again at the default (`slip_fallback_from`): the 4 cm step of the robustness suite has no
+      plan whose moves all keep a support foot within 6 mm (width 30 dead-ends at depth 7), where
+      the -20 deg and irregular 2/4 steps have one;
+    - then perturbed worlds (every move must also succeed in perturbed copies of the world) are
+      dropped (`perturbed_fallback_from`): the 6 cm step of session 14's suite had no plan whose
+      every move also succeeds in 3 worlds of `mild` (width 30 dead-ended at depth 14), and a plan
+      judged by one simulation is what the robot can follow there."""
+    tries = [settings]
+    default_slip = PlannerSettings().slip_tolerance_m
+    if settings.slip_tolerance_m < default_slip:
+        tries.append(replace(settings, slip_tolerance_m=default_slip))
+    if settings.perturbed_worlds:
+        tries.append(replace(tries[-1], perturbed_worlds=0))
+    done: list[PlanResult] = []
 
-    def with_first(plain: PlanResult) -> PlanResult:
-        return replace(plain, wall_s=first.wall_s + plain.wall_s, moves_simulated=first.moves_simulated + plain.moves_simulated,
-                       simulated_s=first.simulated_s + plain.simulated_s, perturbed_moves=first.perturbed_moves,
-                       move_outcomes=dict(Counter(first.move_outcomes) + Counter(plain.move_outcomes)),
-                       screened=dict(Counter(first.screened) + Counter(plain.screened)),
-                       perturbed_fallback_from=settings.perturbed_worlds)
+    def with_earlier(last: PlanResult) -> PlanResult:
+        """`last` with the counts of the searches before it and the margins they gave up."""
+        if not done:
+            return last
+        every = [*done, last]
+        return replace(last, wall_s=sum(r.wall_s for r in every), moves_simulated=sum(r.moves_simulated for r in every),
+                       simulated_s=sum(r.simulated_s for r in every), perturbed_moves=sum(r.perturbed_moves for r in every),
+                       move_outcomes=dict(sum((Counter(r.move_outcomes) for r in every), Counter())),
+                       screened=dict(sum((Counter(r.screened) for r in every), Counter())),
+                       perturbed_fallback_from=(settings.perturbed_worlds
+                                                if last.settings.perturbed_worlds != settings.perturbed_worlds else None),
+                       slip_fallback_from=(settings.slip_tolerance_m
+                                           if last.settings.slip_tolerance_m != settings.slip_tolerance_m else None))
 
-    try:
-        plain = _plan_footsteps(terrain, params, value, executor, width, replace(settings, perturbed_worlds=0), greedy,
-                                on_depth, on_moves, fallback_width)
-    except PlanInterrupted as stop:
-        raise PlanInterrupted(with_first(stop.result)) from None
-    return with_first(plain)
+    for attempt in tries:
+        try:
+            result = _plan_footsteps(terrain, params, value, executor, width, attempt, greedy, on_depth, on_moves, fallback_width)
+        except PlanInterrupted as stop:
+            raise PlanInterrupted(with_earlier(stop.result)) from None
+        if result.success:
+            break
+        done.append(result)
+    else:
+        done.pop()  # the last search's own result, no plan either, is the one returned
+    return with_earlier(result)
 
 
 def _plan_footsteps(terrain, params, value, executor, width, settings, greedy, on_depth, on_moves, fallback_width) -> PlanResult:
