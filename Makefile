@@ -57,7 +57,8 @@ TRAIN_LOWLEVEL := $(QC) train-lowlevel --tasks configs/lowlevel/tasks.yaml --ini
 
 # lowlevel_hard.yaml (issue 12): the shipped controller searched on, with 8 scenarios drawn in the
 # worlds of configs/noise/hard.yaml (per-foot friction, link masses, torque caps, 4 mrad servo
-# noise) on the same tasks; the closed loop's controller for the `hard` robustness runs.
+# noise) on the same tasks. Not the default: the robustness suite runs the shipped controller at
+# both levels (README "Trained in `hard`'s worlds": it does worse there).
 TRAIN_LOWLEVEL_HARD := $(QC) train-lowlevel --tasks configs/lowlevel/tasks.yaml --initial configs/params/lowlevel.yaml \
 	--scenarios 8 --iterations 20 --coords 4 --workers 2 --seed 0 --out configs/params/lowlevel_hard.yaml --scenario-noise hard
 

@@ -25,10 +25,16 @@ methods:
   # masses, torque caps and servo noise drawn from `mild`; session 14): a move that
   # only just stays under the slip limit without noise is a coin toss with it. The four-heights
   # plan made so climbed 8 of 10 closed-loop runs at mild, against 3 of 10 (ad-hoc sweep).
+  # A planned move keeps every support foot within 6 mm of where it started (10 mm by default;
+  # the loop's slip monitor stops a move at 15): moves planned at 7-10 mm ended in a support slip
+  # in 10% of the closed-loop runs that made them at mild, those under 4 mm in 1%; replanned so,
+  # the -20 deg step climbed 10 of 10 closed loop at mild (3 with 10 mm) and the irregular 2/4 step
+  # 9 of 10 (5). Where no plan keeps 6 mm (the 4 cm step), the planner searches again at 10 mm
+  # (session 19).
   # The closed loop's replans search with the same margins (the plan file's settings), but
   # judge each move by one noise-free simulation (`ExecuteSettings.replan_perturbed_worlds`).
   - {name: robust10, planner: beam, width: 10, fallback_width: 30, clearance_m: 0.005, edge_clearance_m: 0.030,
-     perturbed_worlds: 3, perturbed_noise: mild}
+     perturbed_worlds: 3, perturbed_noise: mild, slip_tolerance_m: 0.006}
 replay_noise_seeds: 0   # the noisy open-loop replays are the robustness runs' open_loop mode
 gifs: false
 robustness:
