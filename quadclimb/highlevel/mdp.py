@@ -194,8 +194,10 @@ class FootstepMDP:
         self.cfg = terrain
         self.params = params
         self.settings = settings
-        self.limits = limits if limits is not None else MoveLimits(early_ends=settings.early_ends, clearance=settings.clearance_m,
-                                                                              slip_tolerance=settings.slip_tolerance_m)
+        if limits is None:
+            limits = MoveLimits(early_ends=settings.early_ends, clearance=settings.clearance_m,
+                                slip_tolerance=settings.slip_tolerance_m)
+        self.limits = limits
         self.world = World(terrain)
         self.kin = get_kinematics(self.world.robot)
         self.lookahead = None if settings.lookahead is None else Lookahead(self.kin, self.world.terrain, settings.lookahead, params.rho8)

@@ -314,13 +314,13 @@ def plan_footsteps(
         tries.append(replace(settings, slip_tolerance_m=default_slip))
     if settings.perturbed_worlds:
         tries.append(replace(tries[-1], perturbed_worlds=0))
-    done: list[PlanResult] = []
+    searches: list[PlanResult] = []  # every search run so far, in order
 
-    def with_earlier(last: PlanResult) -> PlanResult:
-        """`last` with the counts of the searches before it and the margins they gave up."""
-        if not done:
+    def combined(last: PlanResult) -> PlanResult:
+        """`last` with the counts of every search before it and the margins they gave up."""
+        if not searches:
             return last
-        every = [*done, last]
+        every = [*searches, last]
         return replace(last, wall_s=sum(r.wall_s for r in every), moves_simulated=sum(r.moves_simulated for r in every),
                        simulated_s=sum(r.simulated_s for r in every), perturbed_moves=sum(r.perturbed_moves for r in every),
                        move_outcomes=dict(sum((Counter(r.move_outcomes) for r in every), Counter())),
@@ -334,17 +334,15 @@ def plan_footsteps(
         try:
             result = _plan_footsteps(terrain, params, value, executor, width, attempt, greedy, on_depth, on_moves, fallback_width)
         except PlanInterrupted as stop:
-            raise PlanInterrupted(with_earlier(stop.result)) from None
-        if result.success:
-            break
-        done.append(result)
-    else:
-        done.pop()  # the last search's own result, no plan either, is the one returned
-    return with_earlier(result)
+            raise PlanInterrupted(combined(stop.result)) from None
+        if result.success or attempt is tries[-1]:
+            return combined(result)
+        searches.append(result)
+    raise AssertionError("unreachable: the last try returns")
 
 
 def _plan_footsteps(terrain, params, value, executor, width, settings, greedy, on_depth, on_moves, fallback_width) -> PlanResult:
-    """`plan_footsteps` with the settings as given (no search again without perturbed worlds)."""
+    """`plan_footsteps` with the settings as given (no search again with a margin given up)."""
     if terrain.path is None:
         raise ValueError("the terrain must come from a file (workers load it by path)")
     executor = executor or SerialExecutor()
