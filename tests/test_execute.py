@@ -267,6 +267,15 @@ def test_replans_search_with_the_settings_of_the_plan_followed(course):
     assert replace(settings, gamma=plan.document["settings"]["gamma"]) == PlannerSettings.from_dict(plan.document["settings"])
 
 
+def test_replans_take_the_loops_perturbed_worlds_and_slip_tolerance_where_it_gives_them():
+    # A plan held to 6 mm of support slip in 3 perturbed worlds (the robustness suite's robust10).
+    robust = PlannerSettings(perturbed_worlds=3, slip_tolerance_m=0.006, clearance_m=0.005)
+    kept = ex.replan_planner_settings(robust, ex.ExecuteSettings(replan_perturbed_worlds=None, replan_slip_tolerance_m=None))
+    assert kept == robust
+    loosened = ex.replan_planner_settings(robust, ex.ExecuteSettings(replan_perturbed_worlds=0, replan_slip_tolerance_m=0.010))
+    assert loosened == replace(robust, perturbed_worlds=0, slip_tolerance_m=0.010)  # the clearance stays the plan's
+
+
 def test_an_identity_observation_leaves_a_move_as_it_was(course):
     """The observation hook and the terrain model only change what the controller sees: with
     the world itself as both, a move is bit for bit the move without them."""
@@ -308,6 +317,8 @@ def test_settings_refuse_nonsense():
         replace(SMALL, replan_width=0)
     with pytest.raises(ValueError, match="drift_tolerance_m"):
         replace(SMALL, drift_tolerance_m=-1.0)
+    with pytest.raises(ValueError, match="replan_slip_tolerance_m"):
+        replace(SMALL, replan_slip_tolerance_m=0.0)
 
 
 def test_a_gif_draws_the_footholds_and_changes_nothing_else(course, tmp_path: Path):

@@ -128,6 +128,10 @@ class ExecuteSettings:
             heights at `mild` (the plan made with 3 worlds of `mild`), the four seeds whose runs
             replanned most (2, 4, 8, 10): 3 of 4 climbed with 0, 2 of 4 with the plan's 3, and
             the runs took 43-91 s against 148-229 s.
+        replan_slip_tolerance_m: the support-foot drift a replan's moves may make in the
+            planner's world (`PlannerSettings.slip_tolerance_m`; None: the plan's). A nominal plan
+            held to a tighter limit (the robustness suite's 6 mm) keeps its own; its replans, which
+            start from wherever the noise left the robot, find fewer moves under it.
         replan_horizon: footsteps a replan searches ahead (its `max_depth`); 4 is one crawl
             cycle. A replan that does not reach the goal within it is followed to its end and
             replanned again (`plan_exhausted`).
@@ -206,6 +210,7 @@ class ExecuteSettings:
     other_feet_when_stuck: bool = True
     replan_fallback_width: int | None = 10
     replan_perturbed_worlds: int | None = 0
+    replan_slip_tolerance_m: float | None = None
     # What a record written before a field existed ran with (`from_record`).
     BEFORE_FIELDS_EXISTED: ClassVar[dict[str, Any]] = {"frame_gain": 0.0, "other_feet_when_stuck": False,
                                                        "replan_fallback_width": None}
@@ -232,6 +237,8 @@ class ExecuteSettings:
                 raise ValueError(f"{name} must be >= 0, got {getattr(self, name)!r}")
         if self.replan_perturbed_worlds is not None and int(self.replan_perturbed_worlds) < 0:
             raise ValueError(f"replan_perturbed_worlds must be >= 0 or None, got {self.replan_perturbed_worlds!r}")
+        if self.replan_slip_tolerance_m is not None and not self.replan_slip_tolerance_m > 0.0:
+            raise ValueError(f"replan_slip_tolerance_m must be > 0 or None, got {self.replan_slip_tolerance_m!r}")
         if self.replan_fallback_width is not None and int(self.replan_fallback_width) < 0:
             raise ValueError(f"replan_fallback_width must be >= 0 or None, got {self.replan_fallback_width!r}")
         if not 0.0 <= self.absolute_weight <= 1.0:
@@ -515,9 +522,7 @@ class ClosedLoopRun:
         self.estimator.replant(np.array(readings))
         # The planner's own world: replans start from copies of the estimated state placed here,
         # and the controller's model of the terrain is this world's (the file's boxes).
-        replan_worlds = settings.replan_perturbed_worlds
-        self.replan_settings = (planner_settings if replan_worlds is None
-                                else replace(planner_settings, perturbed_worlds=int(replan_worlds)))
+        self.replan_settings = replan_planner_settings(planner_settings, settings)
         self.mdp = FootstepMDP(terrain, params, self.replan_settings)
         height_error = level.max_height_offset_m
         self.touchdown_depth = height_error if settings.touchdown_depth_m is None else settings.touchdown_depth_m
@@ -1147,6 +1152,17 @@ def run_execute(
     out_dir = out or default_execution_dir(path, level.name, seed)
     return execute(terrain, params, fit.value, level, seed, out_dir, prov, planner, settings, executor, plan, gif,
                    on_footstep, on_depth)
+
+
+def replan_planner_settings(planner_settings: PlannerSettings, settings: ExecuteSettings) -> PlannerSettings:
+    """What a replan searches with: the plan's planner settings with the loop's own perturbed
+    worlds and slip tolerance where `settings` gives them (`replan_perturbed_worlds`,
+    `replan_slip_tolerance_m`; None keeps the plan's)."""
+    if settings.replan_perturbed_worlds is not None:
+        planner_settings = replace(planner_settings, perturbed_worlds=int(settings.replan_perturbed_worlds))
+    if settings.replan_slip_tolerance_m is not None:
+        planner_settings = replace(planner_settings, slip_tolerance_m=float(settings.replan_slip_tolerance_m))
+    return planner_settings
 
 
 def plan_settings(plan: LoadedPlan, gamma: float) -> PlannerSettings:
