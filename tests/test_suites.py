@@ -369,6 +369,20 @@ def test_success_rates_count_cells_per_family_and_method():
     assert success_rates(cells[-1:]) == []
 
 
+def test_a_cell_whose_plan_gave_up_a_margin_is_named_in_the_table():
+    from quadclimb.experiments.report import margins_given_up
+
+    kept = {"obstacle": "irregular_2_4", "method": "robust10", "slip_fallback_from": None, "perturbed_fallback_from": None}
+    slip = {"obstacle": "step4cm", "method": "robust10", "slip_fallback_from": 0.006, "perturbed_fallback_from": None}
+    both = {"obstacle": "step6cm", "method": "robust10", "slip_fallback_from": 0.006, "perturbed_fallback_from": 3}
+    older = {"obstacle": "step2cm", "method": "robust10"}  # made before cells recorded it
+    (line,) = [line for line in margins_given_up([kept, slip, both, older]) if line]
+    assert "`step4cm` x robust10 (support slip 6 mm -> the default)" in line
+    assert "`step6cm` x robust10 (support slip 6 mm -> the default, 3 perturbed worlds -> none)" in line
+    assert "irregular_2_4" not in line and "step2cm" not in line
+    assert margins_given_up([kept, older]) == []
+
+
 def test_a_failed_cell_names_the_commonest_failure_of_the_deepest_failed_depth():
     """`runner.failure_kind`: the search's stop reason, then the commonest failure kind among
     the failed moves of the deepest depth where moves failed (shallower failures do not count)."""

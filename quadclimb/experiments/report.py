@@ -50,6 +50,7 @@ def results_markdown(document: dict[str, Any]) -> str:
             f"{_fmt(c['max_torque_fraction'], '', 2)} | {_fmt(c['max_body_tilt_deg'], ' deg')} | {noisy} | "
             f"{c['failure_kind'] or ''} |")
     lines += success_rates(cells)
+    lines += margins_given_up(cells)
     rrt = [c for c in cells if c["planner"] == "rrt"]
     if rrt:
         lines += ["", "RRT cells: " + "; ".join(
@@ -121,6 +122,25 @@ def nominal_methods_text(method: str | dict[str, str]) -> str:
 def nominal_methods(method: str | dict[str, str]) -> set[str]:
     """The method names of a robustness section's `method` record."""
     return {method} if isinstance(method, str) else set(method.values())
+
+
+def margins_given_up(cells: list[dict[str, Any]]) -> list[str]:
+    """Markdown lines naming the cells whose plan gave up a robust margin its method asked for,
+    because no plan kept it (`plan_footsteps`: the slip tolerance, then the perturbed worlds);
+    empty when none did. Cells made before they recorded it count as none."""
+    given_up = []
+    for c in cells:
+        what = []
+        if c.get("slip_fallback_from") is not None:
+            what.append(f"support slip {1000 * c['slip_fallback_from']:g} mm -> the default")
+        if c.get("perturbed_fallback_from") is not None:
+            what.append(f"{c['perturbed_fallback_from']} perturbed worlds -> none")
+        if what:
+            given_up.append(f"`{c['obstacle']}` x {c['method']} ({', '.join(what)})")
+    if not given_up:
+        return []
+    return ["", "Plans found only after giving up a margin their method asks for (no plan kept it): "
+                + "; ".join(given_up) + "."]
 
 
 def success_rates(cells: list[dict[str, Any]]) -> list[str]:

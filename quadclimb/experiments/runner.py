@@ -237,7 +237,9 @@ class SuiteRun:
             result = plan_footsteps(terrain, params, fit.value, self.executor, width=method.width, settings=settings,
                                     greedy=method.planner == "greedy", fallback_width=method.fallback_width)
             moves = result.moves_simulated
-            extra = {"stop_reason": result.search.stop_reason, "widths_searched": list(result.widths_searched)}
+            extra = {"stop_reason": result.search.stop_reason, "widths_searched": list(result.widths_searched),
+                     # a robust margin the planner gave up because no plan kept it (`plan_footsteps`)
+                     "slip_fallback_from": result.slip_fallback_from, "perturbed_fallback_from": result.perturbed_fallback_from}
         wall = time.perf_counter() - start
         command = f"quadclimb bench-suite --suite {self.suite.path} (cell {obstacle} x {method_name})"
         prov = provenance(command=command, seed=None, configs={"obstacle": terrain_path, "params": params_path, "value": value_path})
