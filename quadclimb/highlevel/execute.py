@@ -130,8 +130,10 @@ class ExecuteSettings:
             the runs took 43-91 s against 148-229 s.
         replan_slip_tolerance_m: the support-foot drift a replan's moves may make in the
             planner's world (`PlannerSettings.slip_tolerance_m`; None: the plan's). A nominal plan
-            held to a tighter limit (the robustness suite's 6 mm) keeps its own; its replans, which
-            start from wherever the noise left the robot, find fewer moves under it.
+            held to a tighter limit (the robustness suite's 6 mm) keeps its own; its replans start
+            from wherever the noise left the robot and find fewer moves under it. Measured at
+            `hard` on the 6 mm plans of the -20 deg and irregular 2/4 steps: with the plan's 6 mm
+            0 of 16 climbed (14 out of moves), with 10 mm 3 of 15 (session 20).
         replan_horizon: footsteps a replan searches ahead (its `max_depth`); 4 is one crawl
             cycle. A replan that does not reach the goal within it is followed to its end and
             replanned again (`plan_exhausted`).
@@ -210,10 +212,10 @@ class ExecuteSettings:
     other_feet_when_stuck: bool = True
     replan_fallback_width: int | None = 10
     replan_perturbed_worlds: int | None = 0
-    replan_slip_tolerance_m: float | None = None
+    replan_slip_tolerance_m: float | None = 0.010
     # What a record written before a field existed ran with (`from_record`).
     BEFORE_FIELDS_EXISTED: ClassVar[dict[str, Any]] = {"frame_gain": 0.0, "other_feet_when_stuck": False,
-                                                       "replan_fallback_width": None}
+                                                       "replan_fallback_width": None, "replan_slip_tolerance_m": None}
     settle_control_steps: int = 1
     slip_tolerance_m: float = 0.015
     max_moves: int = 40
