@@ -635,8 +635,9 @@ def execute_command(
     the run with the planned footholds drawn (green: the nominal plan, orange: a replan). Exit 1
     when the robot does not climb (a fall, with its kind), 130 when interrupted (the footsteps
     done are kept). Replans search with the planner settings of the plan followed (--plan's
-    file's, else those --clearance, --edge-clearance and --perturbed-worlds give the nominal
-    plan), each move judged by one simulation, not in the perturbed worlds."""
+    file's, else those --clearance, --edge-clearance, --perturbed-worlds and --slip-tolerance give
+    the nominal plan), each move judged by one simulation, not in the perturbed worlds, and with
+    the planner's default 10 mm of support slip."""
     settings = ExecuteSettings(plan_width=beam_width, replan_width=replan_width, replan_horizon=replan_horizon,
                                replan_fallback_width=replan_fallback_width or None, replay_targets=replay_targets)
     with interruptible("no execution record written (the run had not started)"), bad_input_exits():

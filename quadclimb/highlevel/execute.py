@@ -133,7 +133,7 @@ class ExecuteSettings:
             held to a tighter limit (the robustness suite's 6 mm) keeps its own; its replans start
             from wherever the noise left the robot and find fewer moves under it. Measured at
             `hard` on the 6 mm plans of the -20 deg and irregular 2/4 steps: with the plan's 6 mm
-            0 of 16 climbed (14 out of moves), with 10 mm 3 of 15 (session 20).
+            0 of 16 climbed (14 out of moves), with 10 mm 3 of 16 (session 20).
         replan_horizon: footsteps a replan searches ahead (its `max_depth`); 4 is one crawl
             cycle. A replan that does not reach the goal within it is followed to its end and
             replanned again (`plan_exhausted`).

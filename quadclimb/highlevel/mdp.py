@@ -81,7 +81,8 @@ class PlannerSettings:
     # in the planner's world and in each perturbed one. The closed loop's safety monitor allows 15 mm
     # (`ExecuteSettings.slip_tolerance_m`); a move planned at 7-10 mm of drift without noise ended in
     # a support slip in 10% of the closed-loop runs that made it at `mild`, one under 4 mm in 1%
-    # (session 19), so a robust plan asks for less than the default.
+    # (session 19), so a robust plan asks for less than the default. The loop's replans search at
+    # the default whatever the plan asked (`ExecuteSettings.replan_slip_tolerance_m`).
     slip_tolerance_m: float = 0.010
     # Moves that must also succeed in perturbed copies of the planner's world (issue 12): each
     # move reached here is run again from the same state in `perturbed_worlds` worlds whose
