@@ -34,6 +34,7 @@ from quadclimb.cli_options import (
     BeamWidthOption,
     ClearanceOption,
     EdgeClearanceOption,
+    Estimator,
     GifOption,
     NoiseSeedOption,
     ObstacleOption,
@@ -613,6 +614,12 @@ def execute_command(
                      help="Make a planned footstep by sending the planner's servo targets (checked by the safety monitor and "
                      "the drift check after it), or by running the controller on the state estimate."),
     ] = ExecuteSettings.replay_targets,
+    estimator: Annotated[
+        Estimator,
+        typer.Option(case_sensitive=False,
+                     help="What the controller works from every control step: the leg odometry, its frame pulled toward the "
+                     "sensors' readings, or each reading as it comes (at none the true state: a simulator check)."),
+    ] = Estimator(ExecuteSettings.estimator),
     clearance: ClearanceOption = None,
     edge_clearance: EdgeClearanceOption = None,
     perturbed_worlds: PerturbedWorldsOption = None,
@@ -639,7 +646,8 @@ def execute_command(
     the nominal plan), each move judged by one simulation, not in the perturbed worlds, and with
     the planner's default 10 mm of support slip."""
     settings = ExecuteSettings(plan_width=beam_width, replan_width=replan_width, replan_horizon=replan_horizon,
-                               replan_fallback_width=replan_fallback_width or None, replay_targets=replay_targets)
+                               replan_fallback_width=replan_fallback_width or None, replay_targets=replay_targets,
+                               estimator=estimator.value)
     with interruptible("no execution record written (the run had not started)"), bad_input_exits():
         with progress_bars(quiet) as bars, _executor(ctx, workers, backend, ray_address) as executor:
             steps = bars.add("footsteps", total=settings.max_moves)

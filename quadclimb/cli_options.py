@@ -69,6 +69,13 @@ class Backend(str, Enum):
     ray = "ray"
 
 
+class Estimator(str, Enum):
+    """`execute --estimator`: `ExecuteSettings.estimator` (quadclimb.highlevel.execute)."""
+
+    odometry = "odometry"
+    readings = "readings"
+
+
 class SurfaceDistance(str, Enum):
     """`--surface-distance`: `ControllerParams.surface_distance` (quadclimb.lowlevel.params)."""
 

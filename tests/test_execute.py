@@ -84,7 +84,9 @@ def test_noise_none_follows_the_plans_footsteps(course, tmp_path: Path):
     # At `none` the robot's world is the planner's, but the planner restarts every footstep from
     # a saved state, which drops PyBullet's contact manifolds, and the robot's world keeps them.
     # Restarting them as the planner does (`restart_contacts`), the footsteps are the plan's,
-    # every move reached, with no replan.
+    # every move reached, with no replan. The odometry cannot see the feet creep, which the
+    # planner's controller, working from the true state, pushes back against: the body ends a
+    # few mm from the plan's, well inside the drift that replans.
     result = run_course(course, tmp_path / "run", "none", 0, settings=replace(SMALL, restart_contacts=True))
     plan = load_plan(course["plan_json"])
     planned = [(f["foot"], f["target"]) for f in plan.document["footsteps"]]
@@ -92,7 +94,12 @@ def test_noise_none_follows_the_plans_footsteps(course, tmp_path: Path):
     assert result.success and result.failure_kind is None and result.reasons == []
     assert done == planned
     assert result.record["totals"]["replans"] == 0
-    assert all(f["drift_from_plan_m"] < 1e-3 for f in result.record["footsteps"])
+    assert all(f["drift_from_plan_m"] < SMALL.drift_tolerance_m for f in result.record["footsteps"])
+    # Fed the readings, the true state at `none`, the controller moves as the planner's did.
+    readings = run_course(course, tmp_path / "readings", "none", 0,
+                          settings=replace(SMALL, restart_contacts=True, estimator="readings"))
+    assert readings.success and [(f["foot"], f["target"]) for f in readings.record["footsteps"]] == planned
+    assert all(f["drift_from_plan_m"] < 1e-3 for f in readings.record["footsteps"])
 
     document = read_artifact(tmp_path / "run" / "execution.json", ex.EXECUTION_KIND)
     assert document["noise"]["level"] == "none" and document["totals"]["stop_reason"] == "climbed"
@@ -109,7 +116,8 @@ def test_noise_none_follows_the_plans_footsteps(course, tmp_path: Path):
 def test_at_none_with_the_planners_contact_restarts_the_4cm_plan_is_made_move_for_move(tmp_path: Path):
     """Why `none` need not repeat a plan (issue 12): the planner restarts every footstep from a
     saved state, which drops PyBullet's contact manifolds; the robot's world keeps them. Dropping
-    them before each move as the planner does (`restart_contacts`), the shipped 4 cm plan is made
+    them before each move as the planner does (`restart_contacts`) and feeding the controller the
+    true state as the planner's moves do (the readings at `none`), the shipped 4 cm plan is made
     with its own footsteps and control rows, move for move, without a replan (without it the run
     drifts from the first move on: README, "Closed loop under noise")."""
     plan = load_plan(Path(__file__).resolve().parents[1] / "results" / "plans" / "step4cm" / "plan.json")
@@ -119,8 +127,8 @@ def test_at_none_with_the_planners_contact_restarts_the_4cm_plan_is_made_move_fo
     fit = load_value(VALUE, FEATURE_NAMES)
     settings = PlannerSettings.from_dict(plan.document["settings"])
     result = ex.execute(check_terrain(plan), params, fit.value, load_noise_level("none"), 0, tmp_path / "run",
-                        provenance(command="test"), settings, replace(ex.ExecuteSettings(), restart_contacts=True),
-                        None, plan)
+                        provenance(command="test"), settings,
+                        replace(ex.ExecuteSettings(), restart_contacts=True, estimator="readings"), None, plan)
     assert result.success and result.record["totals"]["replans"] == 0
     planned = [(f["foot"], f["action_index"], f["control_rows"][1] - f["control_rows"][0]) for f in plan.document["footsteps"]]
     done = [(f["foot"], f["action_index"], f["control_rows"][1] - f["control_rows"][0]) for f in result.record["footsteps"]]
@@ -235,6 +243,21 @@ def test_a_fall_is_exit_1_with_its_kind(course, tmp_path: Path):
     assert document["totals"]["stop_reason"] == "fall"
 
 
+def test_the_estimator_is_chosen_on_the_command_line(course, tmp_path: Path):
+    # `--estimator readings` feeds the controller the readings (the true state at `none`); the
+    # record says so, since it decides the run. An unknown estimator is refused before a run.
+    result = runner.invoke(app, ["execute", "--obstacle", str(course["terrain"].path), "--noise", "none",
+                                 "--seed", "0", "--plan", str(course["plan_json"]), "--workers", "1",
+                                 "--params", str(course["params_path"]), "--estimator", "readings",
+                                 "--replan-width", "1", "--replan-horizon", "1", "-o", str(tmp_path / "run")])
+    assert result.exit_code in (0, 1) and "Traceback" not in result.output, result.output
+    document = read_artifact(tmp_path / "run" / "execution.json", ex.EXECUTION_KIND)
+    assert document["settings"]["estimator"] == "readings"
+    unknown = runner.invoke(app, ["execute", "--obstacle", str(course["terrain"].path), "--noise", "none", "--seed", "0",
+                                  "--workers", "1", "--estimator", "kalman", "-o", str(tmp_path / "other")])
+    assert unknown.exit_code == 2 and "--estimator" in unknown.output and not (tmp_path / "other").exists()
+
+
 def test_a_bad_noise_file_is_one_line_and_exit_2(course, tmp_path: Path):
     level = yaml.safe_load((NOISE_DIR / "mild.yaml").read_text())
     level["state_estimate"]["joint_sigma_rad"] = -0.001
@@ -319,6 +342,8 @@ def test_settings_refuse_nonsense():
         replace(SMALL, drift_tolerance_m=-1.0)
     with pytest.raises(ValueError, match="replan_slip_tolerance_m"):
         replace(SMALL, replan_slip_tolerance_m=0.0)
+    with pytest.raises(ValueError, match="estimator"):
+        replace(SMALL, estimator="kalman")
 
 
 def test_a_gif_draws_the_footholds_and_changes_nothing_else(course, tmp_path: Path):

@@ -340,3 +340,17 @@ def test_a_run_recorded_before_a_loop_setting_existed_is_stale(tmp_path: Path, a
     # Written with today's values, the same record is kept.
     path.write_text(json.dumps({"success": True, "inputs": current}))
     assert rb.load_run(path, current)[0] is not None
+
+
+def test_a_run_recorded_before_the_estimator_setting_is_kept(tmp_path: Path):
+    # Before `ExecuteSettings.estimator` (session 21) the loop fed the controller the odometry
+    # at every level but `none`, and the suites' robustness runs are at mild and hard: their
+    # records ran as today's default does.
+    from dataclasses import asdict
+
+    current = {"seed": 1, "execute_settings": json.loads(json.dumps(asdict(rb.EXECUTE_SETTINGS)))}
+    assert current["execute_settings"]["estimator"] == "odometry"
+    older = {k: v for k, v in current["execute_settings"].items() if k != "estimator"}
+    path = tmp_path / "run.json"
+    path.write_text(json.dumps({"success": True, "inputs": {"seed": 1, "execute_settings": older}}))
+    assert rb.load_run(path, current)[0] is not None

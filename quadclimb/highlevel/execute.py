@@ -101,6 +101,8 @@ FALL_KINDS = ("tip_over", "non_foot_contact", "numerical")
 # m: an estimated foot this close to the map's surface (or below it) is taken to stand on it when
 # a replan places the estimate in the planner's world; a raised foot is farther.
 STANDING_SNAP_M = 0.008
+# What the controller works from (`ExecuteSettings.estimator`).
+ESTIMATORS = ("odometry", "readings")
 
 
 @dataclass(frozen=True)
@@ -196,6 +198,16 @@ class ExecuteSettings:
             checks after it (drift from the plan's prediction, a failed move) and the replans
             are as without it. A move tried after a replan found no placement that succeeds
             (`replan_least_failed`) has no rows and runs the controller.
+        estimator: what the controller works from every control step: "odometry" (`LegOdometry`,
+            at every level, `none` included) or "readings" (each reading as it comes,
+            `SensorReadings`). At `none` the readings are the true state, which the planner's
+            own moves work from, so with `restart_contacts` they make a plan move for move (the
+            simulator checks of tests/test_execute.py). Before session 21 `none` used the
+            readings and every other level the odometry; on the robustness suite's robust
+            plans at `none` (seed 1, default settings otherwise) the readings climbed 3 of 8
+            (2 cm, -20 deg, irregular 2/4; the 4 cm, 6 cm, +20 deg and irregular 6/3 steps
+            fell, four heights ran out of moves) and the odometry 7 of 8 (the 4 cm step ran
+            out of moves after 13 replans).
     """
 
     plan_width: int = 10
@@ -215,13 +227,17 @@ class ExecuteSettings:
     replan_slip_tolerance_m: float | None = 0.010
     # What a record written before a field existed ran with (`from_record`).
     BEFORE_FIELDS_EXISTED: ClassVar[dict[str, Any]] = {"frame_gain": 0.0, "other_feet_when_stuck": False,
-                                                       "replan_fallback_width": None, "replan_slip_tolerance_m": None}
+                                                       "replan_fallback_width": None, "replan_slip_tolerance_m": None,
+                                                       # the odometry at every level but `none` (the
+                                                       # readings there); the suites run mild and hard
+                                                       "estimator": "odometry"}
     settle_control_steps: int = 1
     slip_tolerance_m: float = 0.015
     max_moves: int = 40
     frame_every: int = 8
     restart_contacts: bool = False
     replay_targets: bool = False
+    estimator: str = "odometry"
 
     @classmethod
     def from_record(cls, recorded: dict[str, Any]) -> ExecuteSettings:
@@ -247,6 +263,8 @@ class ExecuteSettings:
             raise ValueError(f"absolute_weight must be in [0, 1], got {self.absolute_weight!r}")
         if not 0.0 <= self.frame_gain <= 1.0:
             raise ValueError(f"frame_gain must be in [0, 1], got {self.frame_gain!r}")
+        if self.estimator not in ESTIMATORS:
+            raise ValueError(f"estimator must be one of {list(ESTIMATORS)}, got {self.estimator!r}")
 
 
 class LegOdometry:
@@ -274,14 +292,17 @@ class LegOdometry:
     mean offset over the move before) bends that posture by a few mm at once, and the moves
     after it slipped (measured: see `ExecuteSettings`). While
     the robot rests (at the start, after a failed move, before the verdict) `replant` puts the
-    estimate and the anchors where the mean of the rest's readings says. With perfect sensors
-    (every sigma 0, as at `none`) the estimate is the reading itself.
+    estimate and the anchors where the mean of the rest's readings says. It runs at every
+    level, `none` included (`ExecuteSettings.estimator`).
 
     Measured (issue 12, step4cm, the shipped plan, drift replans off, seeds 1-10): at `mild`
     without its state-estimate noise the raw readings (the true state) climbed 0 of 10; the
     odometry run on them anyway climbed 3 of 10, and at `none` it climbed where the readings do
-    not. On the flat course of tests/test_execute.py at `none` the odometry made a support foot
-    slip 8 times where the readings climb, so perfect sensors keep the readings.
+    not. With perfect sensors it kept the readings until session 21, from a measurement on the
+    flat course of tests/test_execute.py with an older loop (the odometry made a support foot
+    slip 8 times there); with today's loop the course climbs either way, and on the robustness
+    suite's robust plans at `none` the readings climbed 3 of 8 and the odometry 7 of 8
+    (`ExecuteSettings.estimator`).
     """
 
     def __init__(self, level: NoiseLevel, rng: np.random.Generator, kin: Kinematics, absolute_weight: float,
@@ -343,9 +364,6 @@ class LegOdometry:
         reading = self.reading(measured)
         if self.state is None:
             raise RuntimeError("the odometry has no state yet: replant it from readings at rest first")
-        if not self.level.estimate_sigmas.any():  # perfect sensors (`none`): nothing to fuse
-            self.state = reading
-            return reading.copy()
         omega = np.concatenate([self.state[:6], reading[6:]])
         for _ in range(self.iterations):
             feet, jac = self.kin.fk_and_jacobians(omega)[:2]
@@ -364,6 +382,20 @@ class LegOdometry:
                                                                                  turn.as_rotvec()]))
             self.anchors = self.last_shift(self.anchors)
         return self.state.copy()
+
+
+class SensorReadings(LegOdometry):
+    """The controller works from every reading of the sensors as it comes, with nothing fused
+    (`ExecuteSettings.estimator` "readings"): a simulator check at `none`, where the readings
+    are the true state the planner's own moves work from, and an ablation elsewhere. Rests
+    still average their readings (`replant`)."""
+
+    def __call__(self, measured: np.ndarray) -> np.ndarray:
+        reading = self.reading(measured)  # first, so the sensor stream is drawn as the odometry's
+        if self.state is None:
+            raise RuntimeError("the estimate has no state yet: replant it from readings at rest first")
+        self.state = reading
+        return reading.copy()
 
 
 @dataclass(frozen=True)
@@ -515,8 +547,9 @@ class ClosedLoopRun:
         self.start = self.world.compact_state()
         self.kin = get_kinematics(self.world.robot)
         self.servo_rng = self.noise.servo_rng()
-        self.estimator = LegOdometry(level, self.noise.estimate_rng(), self.kin, settings.absolute_weight,
-                                     frame_gain=settings.frame_gain)
+        estimator = LegOdometry if settings.estimator == "odometry" else SensorReadings
+        self.estimator = estimator(level, self.noise.estimate_rng(), self.kin, settings.absolute_weight,
+                                   frame_gain=settings.frame_gain)
         # The robot has stood still while it settled: the sensors' readings of that time, as
         # many as the rest after a failed move takes.
         at_rest = self.world.omega()
