@@ -441,3 +441,34 @@ def test_a_replan_whose_narrow_beam_dies_searches_again_at_the_fallback_width(co
     assert queued == SMALL.replan_horizon  # the wide beam's plan, to the horizon, not the one-deep one
     assert replan(None, dead_root=False)[:2] == ([2], [2])
     assert replan(6, dead_root=True)[:2] == ([2], [2])
+
+
+def test_a_foot_that_touches_the_surface_under_its_target_aims_there():
+    # `touchdown_guard`: a foot aimed 6 mm below a box's mapped top (z 48 mm) that touches it at
+    # 52 mm, near the target, stops pressing deeper; touches elsewhere leave its goal.
+    target, depth = np.array([0.10, 0.12, 0.048]), 0.006
+    goal = target - np.array([0.0, 0.0, depth])
+    raised = ex.guarded_goal(goal, np.array([0.105, 0.12, 0.052]), target, depth)
+    np.testing.assert_allclose(raised, [0.10, 0.12, 0.052])
+    assert ex.guarded_goal(goal, np.array([0.13, 0.12, 0.052]), target, depth) is goal  # 3 cm away: the rim
+    assert ex.guarded_goal(goal, np.array([0.10, 0.12, 0.030]), target, depth) is goal  # below the goal: a face
+    assert ex.guarded_goal(goal, np.array([0.10, 0.12, 0.060]), target, depth) is goal  # above any box's top
+
+
+def test_the_touchdown_guard_lets_a_foot_aimed_below_the_ground_land_on_it(course, tmp_path: Path):
+    # Aimed 5 mm below the course's flat ground with no vertical slack, a foot touches the ground
+    # short of the 4 mm tolerance of its goal and presses on: the body rises on it and a support
+    # foot slips. With `touchdown_guard` its goal rises to the ground it touched, and it is
+    # reached there. (On the true state, the readings at `none`: the odometry, anchored on the
+    # support feet, does not see the body rise as the leg presses on.)
+    first = ex.nominal_steps_of_plan(load_plan(course["plan_json"]))[0]
+    status = {}
+    for guard in (False, True):
+        settings = replace(SMALL, touchdown_depth_m=0.005, touchdown_slack_m=0.0, touchdown_guard=guard, estimator="readings")
+        run = ex.ClosedLoopRun(course["terrain"], course["params"], course["value"], load_noise_level("none"), 0,
+                               course["settings"], settings, SerialExecutor(), tmp_path / str(guard), provenance(command="test"))
+        try:
+            status[guard] = run.run_move(first).status
+        finally:
+            run.close()
+    assert status == {False: "support_slip", True: "reached"}

@@ -44,7 +44,7 @@ from __future__ import annotations
 import math
 import time
 from collections import Counter
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any, ClassVar
@@ -101,6 +101,9 @@ FALL_KINDS = ("tip_over", "non_foot_contact", "numerical")
 # m: an estimated foot this close to the map's surface (or below it) is taken to stand on it when
 # a replan places the estimate in the planner's world; a raised foot is farther.
 STANDING_SNAP_M = 0.008
+# m: a touch within this horizontal distance of the target is the foot landing on the surface
+# under it (`ExecuteSettings.touchdown_guard`); farther it meets the rim or a face on the way.
+TOUCHDOWN_GUARD_RADIUS_M = 0.015
 # What the controller works from (`ExecuteSettings.estimator`).
 ESTIMATORS = ("odometry", "readings")
 
@@ -181,7 +184,9 @@ class ExecuteSettings:
             keeps the targets building after touchdown: 5 made 3 of 4 first moves of step4cm
             slip at `mild`, against none with the planner's 1.
         slip_tolerance_m: the safety monitor's limit on a support foot's drift in a move
-            (`MoveLimits.slip_tolerance`; the planner's is 1 cm).
+            (`MoveLimits.slip_tolerance`; the planner's is 1 cm). 30 mm from session 21, with
+            `touchdown_guard` (measured there); 15 mm before, which stopped moves that creep
+            10-16 mm over 1-2 s at `hard` just before they were reached.
         max_moves: moves attempted (reached or failed) before the run gives up; then the robot
             rests and is judged as at the end of a plan (`judge_at_rest`).
         frame_every: control steps between GIF frames (with a GIF).
@@ -208,6 +213,17 @@ class ExecuteSettings:
             (2 cm, -20 deg, irregular 2/4; the 4 cm, 6 cm, +20 deg and irregular 6/3 steps
             fell, four heights ran out of moves) and the odometry 7 of 8 (the 4 cm step ran
             out of moves after 13 replans).
+        touchdown_guard: when the moving foot touches the surface under its target above the
+            depth it aims at, its goal rises to that surface (`guarded_goal`), so the leg
+            stops pressing down. Without it, at `hard` (6 mm of box error, so feet aim 6 mm
+            deep) a foot that touched short of its 4 mm tolerance pressed on while it slid
+            there, the body rose on it, and another foot came off the ground; the next move
+            stood on that foot, the robot dropped onto it and every foot slid. Measured in
+            session 21 (closed loop, `hard`, six robust plans, ad-hoc runs side by side): a
+            support foot was more than 4 mm above the surface at the start of 86 of 442 moves
+            with 15 mm and no guard, of 6 of 405 with the guard and 30 mm; on the seeds both
+            made (1-2) the runs climbed 4 of 12 and 6 of 12 (docs/execution_format.md,
+            "Session 21").
     """
 
     plan_width: int = 10
@@ -230,14 +246,15 @@ class ExecuteSettings:
                                                        "replan_fallback_width": None, "replan_slip_tolerance_m": None,
                                                        # the odometry at every level but `none` (the
                                                        # readings there); the suites run mild and hard
-                                                       "estimator": "odometry"}
+                                                       "estimator": "odometry", "touchdown_guard": False}
     settle_control_steps: int = 1
-    slip_tolerance_m: float = 0.015
+    slip_tolerance_m: float = 0.030
     max_moves: int = 40
     frame_every: int = 8
     restart_contacts: bool = False
     replay_targets: bool = False
     estimator: str = "odometry"
+    touchdown_guard: bool = True
 
     @classmethod
     def from_record(cls, recorded: dict[str, Any]) -> ExecuteSettings:
@@ -428,6 +445,22 @@ class ReplanRecord:
     widths: list[int]
     feet_skipped: int
     root_failures: dict[str, int]
+
+
+def guarded_goal(goal: np.ndarray, foot: np.ndarray, target: Sequence[float], depth: float) -> np.ndarray:
+    """The goal (3,) m of a moving foot aimed `depth` below its mapped `target` that touches the
+    terrain with its centre at `foot` (3,) m, estimated (`ExecuteSettings.touchdown_guard`). A
+    touch near the target, above the goal and no higher than the box's highest (`depth` above
+    the map), is the surface under the target: the goal rises to it, since pressing on toward
+    the deeper goal the leg pushed the body up and lifted another foot off the ground, which the
+    next move then stood on. Any other touch (the rim or a face on the way, or a foot already at
+    its goal's height) leaves `goal` itself."""
+    target = np.asarray(target, dtype=float)
+    if float(np.hypot(*(foot[:2] - target[:2]))) > TOUCHDOWN_GUARD_RADIUS_M:
+        return goal
+    if not goal[2] < foot[2] <= target[2] + depth:
+        return goal
+    return np.array([goal[0], goal[1], foot[2]])
 
 
 class ExecutionInterrupted(KeyboardInterrupt):
@@ -742,8 +775,11 @@ class ClosedLoopRun:
                         limits=self.limits, servo_noise_std=self.level.servo_noise_rad, observe=self.observe,
                         terrain_model=self.mdp.world.terrain)
         index = len(self.footsteps)
+        guard = self.settings.touchdown_guard and self.touchdown_depth > 0.0
         while move.status is None:
             move._advance(move.policy_delta())  # within the servo speed, as in `move_foot`
+            if guard and move.status is None and move.foot_touching:
+                self.guard_touchdown(move, step)
             shift = self.estimator.last_shift
             if shift is not None and move.status is None:
                 # The estimate moved as one rigid body: the support feet the controller holds move with it.
@@ -759,6 +795,13 @@ class ClosedLoopRun:
         for link in contacts.non_foot_links:
             self.non_foot_touches.setdefault(link, self.sim_time)
         return outcome
+
+    def guard_touchdown(self, move: FootMove, step: PlannedStep) -> None:
+        """`touchdown_guard`: the moving foot touches the terrain; its goal rises to the surface
+        found (`guarded_goal`)."""
+        goal = guarded_goal(move.goal, move.fk[0][move.foot], step.action.target, self.touchdown_depth)
+        if goal is not move.goal:
+            move.goal = move.controller.goal = goal
 
     def replay_move(self, step: PlannedStep) -> MoveOutcome:
         """One footstep made by sending the planner's servo targets (`replay_targets`), each

@@ -224,6 +224,7 @@ class FootMove:
         self._xi: float | None = None  # ξ of the current state, if the controller computed it
         self.min_face = math.inf
         self.max_drift = 0.0
+        self.foot_touching = False  # the moving foot touched the terrain at the last control step
         self._settled = 0
         self.steps = 0
         self.status: str | None = None if self.max_steps > 0 else "time_limit"
@@ -311,7 +312,7 @@ class FootMove:
         contacts = world.contacts()
         touching = bool(contacts.feet[self.foot])
         self._foot_trace[k] = u
-        self._foot_touching[k] = touching
+        self._foot_touching[k] = self.foot_touching = touching
         if contacts.non_foot_links:
             self.status = "non_foot_contact"
         elif limits.clearance > 0.0 and world.non_foot_links_within(limits.clearance):
