@@ -219,11 +219,11 @@ class ExecuteSettings:
             deep) a foot that touched short of its 4 mm tolerance pressed on while it slid
             there, the body rose on it, and another foot came off the ground; the next move
             stood on that foot, the robot dropped onto it and every foot slid. Measured in
-            session 21 (closed loop, `hard`, six robust plans, ad-hoc runs side by side): a
-            support foot was more than 4 mm above the surface at the start of 86 of 442 moves
-            with 15 mm and no guard, of 6 of 405 with the guard and 30 mm; on the seeds both
-            made (1-2) the runs climbed 4 of 12 and 6 of 12 (docs/execution_format.md,
-            "Session 21").
+            session 21 (closed loop, `hard`, six robust plans, seeds 1-3, ad-hoc runs side by
+            side): a support foot was more than 4 mm above the surface at the start of 121 of
+            633 moves with 15 mm and no guard, of 6 of 408 with the guard and 30 mm; the runs
+            climbed 6 and 7 of 18, the climbs with median 9.5 and 3 replans, and more of the
+            failures were falls (docs/execution_format.md, "Session 21").
     """
 
     plan_width: int = 10
