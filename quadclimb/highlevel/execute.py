@@ -453,8 +453,9 @@ def guarded_goal(goal: np.ndarray, foot: np.ndarray, target: Sequence[float], de
     touch near the target, above the goal and no higher than the box's highest (`depth` above
     the map), is the surface under the target: the goal rises to it, since pressing on toward
     the deeper goal the leg pushed the body up and lifted another foot off the ground, which the
-    next move then stood on. Any other touch (the rim or a face on the way, or a foot already at
-    its goal's height) leaves `goal` itself."""
+    next move then stood on. A foot that starts its move within that distance of its target
+    stands on that surface already and aims at it the same way. Any other touch (the rim or a
+    face on the way, or a foot already at its goal's height) leaves `goal` itself."""
     target = np.asarray(target, dtype=float)
     if float(np.hypot(*(foot[:2] - target[:2]))) > TOUCHDOWN_GUARD_RADIUS_M:
         return goal
