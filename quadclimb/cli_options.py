@@ -133,7 +133,7 @@ SlipToleranceOption = Annotated[
     typer.Option("--slip-tolerance", min=0.001, max=0.05,
                  help="m that a support foot may drift from where it started in a planned move, without noise and in each "
                  "perturbed world (a move drifting more fails; default 0.010). A robust plan's margin under the closed "
-                 "loop's 15 mm slip limit."),
+                 "loop's 30 mm slip limit."),
 ]
 PerturbedWorldsOption = Annotated[
     Optional[int],

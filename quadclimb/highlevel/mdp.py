@@ -78,8 +78,8 @@ class PlannerSettings:
     # plan survive boxes a few mm off and a state a few mm from the plan's (issue 12).
     clearance_m: float = 0.0
     # m a support foot may drift from where it started in a planned move (`MoveLimits.slip_tolerance`),
-    # in the planner's world and in each perturbed one. The closed loop's safety monitor allows 15 mm
-    # (`ExecuteSettings.slip_tolerance_m`); a move planned at 7-10 mm of drift without noise ended in
+    # in the planner's world and in each perturbed one. The closed loop's safety monitor allows 30 mm
+    # (`ExecuteSettings.slip_tolerance_m`; 15 mm until session 21); a move planned at 7-10 mm of drift without noise ended in
     # a support slip in 10% of the closed-loop runs that made it at `mild`, one under 4 mm in 1%
     # (session 19), so a robust plan asks for less than the default. The loop's replans search at
     # the default whatever the plan asked (`ExecuteSettings.replan_slip_tolerance_m`).
