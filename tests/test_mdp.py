@@ -382,6 +382,29 @@ def test_a_plan_with_no_move_surviving_the_perturbed_worlds_is_searched_again_wi
     assert fell_back.perturbed_moves > 0 and any(k.startswith("perturbed_") for k in fell_back.move_outcomes)
 
 
+def test_without_the_perturbed_worlds_the_tight_slip_tolerance_is_searched_before_the_default(monkeypatch: pytest.MonkeyPatch):
+    # The margins are given up in the order (worlds, slip) = (3, 6 mm), (3, default), (0, 6 mm),
+    # (0, default), stopping at the first plan; before session 22 (0, 6 mm) was never searched.
+    # Here only the searches without the perturbed worlds find a plan.
+    import quadclimb.highlevel.planner as planner_module
+
+    searched = []
+    real = planner_module._plan_footsteps
+
+    def plan_only_in_one_world(terrain, params, value, executor, width, settings, *rest):
+        searched.append((settings.perturbed_worlds, settings.slip_tolerance_m))
+        result = real(terrain, params, value, executor, width, settings, *rest)
+        return dataclasses.replace(result, search=dataclasses.replace(result.search, success=settings.perturbed_worlds == 0))
+
+    monkeypatch.setattr(planner_module, "_plan_footsteps", plan_only_in_one_world)
+    cfg = load_terrain(resolve_obstacle("flat"))
+    robust = dataclasses.replace(planner_settings(9, max_steps=1), perturbed_worlds=3, slip_tolerance_m=0.006)
+    result = plan_footsteps(cfg, PARAMS, progress_heuristic, SerialExecutor(), width=1, settings=robust)
+    assert searched == [(3, 0.006), (3, 0.010), (0, 0.006)]
+    assert result.perturbed_fallback_from == 3 and result.slip_fallback_from is None
+    assert result.settings.perturbed_worlds == 0 and result.settings.slip_tolerance_m == 0.006
+
+
 def test_a_plan_with_no_move_within_the_slip_tolerance_is_searched_again_at_the_default():
     # No placement from flat ground's start keeps every support foot within 0.1 mm: the plan is
     # the default search's, its counts over both searches and the tolerance given up recorded;

@@ -308,6 +308,22 @@ def test_a_fallback_width_makes_only_the_cells_without_a_first_search_plan_stale
     assert SuiteRun(run.suite, run.out, SerialExecutor()).load_cell("step4cm", "beam2") is None  # no fallback now
 
 
+def test_only_a_cell_that_gave_up_both_margins_before_session_22_is_planned_again(tmp_path: Path):
+    # Since session 22 `plan_footsteps` searches without the perturbed worlds at the tight slip
+    # tolerance before the default: a plan found with either margin kept is the same plan, one
+    # found with both given up may not be.
+    run = finished_tiny(tmp_path)
+    path = cell_dir(run.out, "step4cm", "beam2") / "cell.json"
+    cell = json.loads(path.read_text())
+    for gave_up, kept in (({"slip_fallback_from": 0.006}, True), ({"perturbed_fallback_from": 3}, True),
+                          ({"slip_fallback_from": 0.006, "perturbed_fallback_from": 3}, False),
+                          ({"slip_fallback_from": 0.006, "perturbed_fallback_from": 3, "margin_fallback_order": 2}, True)):
+        path.write_text(json.dumps({**cell, **gave_up}))
+        again = SuiteRun(run.suite, run.out, SerialExecutor())
+        assert (again.load_cell("step4cm", "beam2") is not None) == kept, gave_up
+        assert kept or "both robust margins" in again.stale[("step4cm", "beam2")]
+
+
 def test_planner_settings_recorded_before_a_field_existed_keep_their_cells(tmp_path: Path):
     # A cell recorded before `clearance_m` existed was planned with no clearance, today's default.
     run = finished_tiny(tmp_path)

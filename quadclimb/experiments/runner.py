@@ -43,7 +43,7 @@ from quadclimb.highlevel.commands import run_fit_value, with_margins
 from quadclimb.highlevel.features import FEATURE_NAMES
 from quadclimb.highlevel.mdp import PlannerSettings, failure_kinds
 from quadclimb.highlevel.plan_io import check_terrain, load_plan, write_plan
-from quadclimb.highlevel.planner import plan_footsteps
+from quadclimb.highlevel.planner import MARGIN_FALLBACK_ORDER, plan_footsteps
 from quadclimb.highlevel.replay import render_plan_gif, replay
 from quadclimb.highlevel.value import ValueFitError, load_value
 from quadclimb.lowlevel.params import ControllerParams, load_params
@@ -192,6 +192,9 @@ class SuiteRun:
         if changed:
             self.stale[(obstacle, method)] = ", ".join(changed) + " changed"
             return None
+        if _gave_up_both_margins(cell) and cell.get("margin_fallback_order", 1) != MARGIN_FALLBACK_ORDER:
+            self.stale[(obstacle, method)] = "planned when both robust margins were given up at once (before session 22)"
+            return None
         return cell
 
     def settings_for(self, method: MethodSpec) -> PlannerSettings:
@@ -239,7 +242,8 @@ class SuiteRun:
             moves = result.moves_simulated
             extra = {"stop_reason": result.search.stop_reason, "widths_searched": list(result.widths_searched),
                      # a robust margin the planner gave up because no plan kept it (`plan_footsteps`)
-                     "slip_fallback_from": result.slip_fallback_from, "perturbed_fallback_from": result.perturbed_fallback_from}
+                     "slip_fallback_from": result.slip_fallback_from, "perturbed_fallback_from": result.perturbed_fallback_from,
+                     "margin_fallback_order": MARGIN_FALLBACK_ORDER}
         wall = time.perf_counter() - start
         command = f"quadclimb bench-suite --suite {self.suite.path} (cell {obstacle} x {method_name})"
         prov = provenance(command=command, seed=None, configs={"obstacle": terrain_path, "params": params_path, "value": value_path})
@@ -493,6 +497,12 @@ def _method_dict(method: MethodSpec) -> dict[str, Any]:
         if plain[later] is None:
             del plain[later]  # as cells recorded methods before the option existed
     return plain
+
+
+def _gave_up_both_margins(cell: dict[str, Any]) -> bool:
+    """The cell's plan was found only without its slip tolerance and its perturbed worlds: the one
+    plan `MARGIN_FALLBACK_ORDER` changes."""
+    return cell.get("slip_fallback_from") is not None and cell.get("perturbed_fallback_from") is not None
 
 
 def _same_but_fallback(recorded: dict[str, Any], now: dict[str, Any], cell: dict[str, Any]) -> bool:

@@ -46,6 +46,11 @@ from quadclimb.success import climbed
 # suite's 6 cm step and 4 cm steps at +10, +20, +30 deg width 30 climbs where 10 dead-ends
 # (measured; 20 not tried).
 DEFAULT_FALLBACK_WIDTH = 30
+# How `plan_footsteps` gives up a robust plan's margins when they leave no plan: 1 before
+# session 22 (the slip tolerance, then the perturbed worlds with it), 2 since (without the
+# perturbed worlds the tight slip tolerance is searched again first). The two orders differ only
+# for a plan that gave up both; a suite cell records the order it was planned with.
+MARGIN_FALLBACK_ORDER = 2
 
 
 @dataclass(frozen=True)
@@ -307,13 +312,19 @@ def plan_footsteps(
     - then perturbed worlds (every move must also succeed in perturbed copies of the world) are
       dropped (`perturbed_fallback_from`): the 6 cm step of session 14's suite had no plan whose
       every move also succeeds in 3 worlds of `mild` (width 30 dead-ended at depth 14), and a plan
-      judged by one simulation is what the robot can follow there."""
+      judged by one simulation is what the robot can follow there;
+    - without the perturbed worlds the tight slip tolerance is searched first, and only then the
+      default: of the -20 deg step's plans judged by one simulation, the 6 mm one climbed 10 of 10
+      closed-loop runs at `mild` and the default's 3 (session 19), so giving up both margins at
+      once (before session 22) threw away the one that mattered more to the loop.
+    Only a plan that gave up both margins differs from the order before session 22
+    (`MARGIN_FALLBACK_ORDER`)."""
     tries = [settings]
     default_slip = PlannerSettings().slip_tolerance_m
     if settings.slip_tolerance_m < default_slip:
         tries.append(replace(settings, slip_tolerance_m=default_slip))
     if settings.perturbed_worlds:
-        tries.append(replace(tries[-1], perturbed_worlds=0))
+        tries += [replace(t, perturbed_worlds=0) for t in tries]
     searches: list[PlanResult] = []  # every search run so far, in order
 
     def combined(last: PlanResult) -> PlanResult:
