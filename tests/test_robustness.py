@@ -323,6 +323,41 @@ def test_a_run_recorded_before_an_execute_setting_existed_is_kept(tmp_path: Path
     assert rb.load_run(path, current) == (None, "execute_settings changed")
 
 
+def test_a_closed_loop_run_runs_with_the_settings_its_inputs_record(course, tmp_path: Path, monkeypatch: pytest.MonkeyPatch):
+    # A suite's `robustness.execute` changes reach the loop through the run's inputs, and a run
+    # made with other settings is stale.
+    from dataclasses import replace
+
+    changed = replace(rb.EXECUTE_SETTINGS, slip_tolerance_m=0.015, touchdown_guard=False)
+    inputs = rb.run_inputs(course["plan"], "mild", 1, "closed_loop", load_params(PARAMS).to_record(), VALUE, changed)
+    shipped = rb.run_inputs(course["plan"], "mild", 1, "closed_loop", load_params(PARAMS).to_record(), VALUE)
+    assert inputs["execute_settings"]["slip_tolerance_m"] == 0.015 and shipped["execute_settings"]["slip_tolerance_m"] == 0.030
+    path = tmp_path / "run.json"
+    path.write_text(json.dumps({"success": True, "inputs": shipped}))
+    assert rb.load_run(path, inputs) == (None, "execute_settings changed")
+    ran_with = []
+
+    class Ran(Exception):
+        pass
+
+    def execute_records_its_settings(*args):
+        ran_with.append(args[8])  # execute(terrain, params, value, level, seed, out, prov, planner settings, settings, ...)
+        raise Ran
+
+    monkeypatch.setattr(rb, "execute", execute_records_its_settings)
+    job = rb.RunJob("flat_short", "file", "mild", 1, "closed_loop", str(course["plan"]), str(PARAMS), str(VALUE),
+                    str(tmp_path / "mild__closed_loop__seed1.json"), inputs)
+    with pytest.raises(Ran):
+        rb.run_one(job)
+    assert ran_with == [changed]
+    from quadclimb.experiments.report import robustness_markdown
+
+    section = {"runs": [], "rates": [], "seeds": [1], "method": "beam1", "noise": ["mild"], "wall_s": 0.0,
+               "execute": {"slip_tolerance_m": 0.015, "touchdown_guard": False}}
+    assert "except `slip_tolerance_m` = 0.015, `touchdown_guard` = False" in "\n".join(robustness_markdown(section))
+    assert "except" not in "\n".join(robustness_markdown({**section, "execute": {}}))
+
+
 @pytest.mark.parametrize("added", [("frame_gain", "other_feet_when_stuck"), ("replan_fallback_width",), ("replan_slip_tolerance_m",),
                                    ("touchdown_guard",)])
 def test_a_run_recorded_before_a_loop_setting_existed_is_stale(tmp_path: Path, added):

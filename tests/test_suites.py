@@ -3,6 +3,7 @@ resuming after a kill."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import signal
 import subprocess
@@ -24,6 +25,7 @@ from quadclimb.experiments.suites import (
     load_suite,
     step_terrain,
 )
+from quadclimb.highlevel.execute import ExecuteSettings
 from quadclimb.lowlevel.params import load_params
 from quadclimb.parallel import SerialExecutor
 from quadclimb.schema import ConfigError
@@ -149,6 +151,18 @@ def test_a_killed_run_keeps_its_finished_cells(tmp_path: Path):
         (("replay_noise_seeds: 2", "robustness: {method: beam2, noise: [mild], seeds: 0}"), "robustness.seeds"),
         (("replay_noise_seeds: 2", "robustness: {method: beam2, noise: [mild], modes: [sideways]}"), "robustness.modes"),
         (("replay_noise_seeds: 2", "robustness: {method: beam2, noise: [mild], budget: 3}"), "robustness.budget"),
+        (("replay_noise_seeds: 2", "robustness: {method: beam2, noise: [mild], execute: {nosuch: 1}}"), "robustness.execute.nosuch"),
+        (("replay_noise_seeds: 2", "robustness: {method: beam2, noise: [mild], execute: [1]}"), "robustness.execute"),
+        (("replay_noise_seeds: 2", "robustness: {method: beam2, noise: [mild], execute: {replan_width: 0}}"),
+         "robustness.execute.replan_width"),
+        (("replay_noise_seeds: 2", "robustness: {method: beam2, noise: [mild], execute: {touchdown_guard: 3}}"),
+         "robustness.execute.touchdown_guard"),
+        (("replay_noise_seeds: 2", "robustness: {method: beam2, noise: [mild], execute: {slip_tolerance_m: true}}"),
+         "robustness.execute.slip_tolerance_m"),
+        (("replay_noise_seeds: 2", "robustness: {method: beam2, noise: [mild], execute: {estimator: kalman}}"),
+         "robustness.execute.estimator"),
+        (("replay_noise_seeds: 2", "robustness: {method: beam2, noise: [mild], execute: {replan_width: 2.5}}"),
+         "robustness.execute.replan_width"),
         (("width: 2}", "width: 2, fallback_width: 2}"), "methods[1].fallback_width"),
         (("planner: greedy}", "planner: greedy, fallback_width: 30}"), "methods[0].fallback_width"),
         (("width: 2}", "width: 2, clearance_m: -0.001}"), "methods[1].clearance_m"),
@@ -173,6 +187,21 @@ def test_bad_suite_files_exit_2_with_one_line(tmp_path: Path, change, key):
     # The exact key, not a substring: "obstacles" is in every obstacles[i]... message too.
     assert len(lines) == 1 and f"{path}: {key}: expected " in lines[0], lines
     assert not (tmp_path / "out").exists()
+
+
+def test_a_suites_execute_changes_are_its_closed_loops_settings(tmp_path: Path):
+    # `robustness.execute` changes fields of the shipped ExecuteSettings for the suite's closed
+    # loop (so a loop of another session can be rerun); without it the shipped settings run.
+    path = tmp_path / "loop.yaml"
+    path.write_text(TINY.replace("replay_noise_seeds: 2", "replay_noise_seeds: 2\nrobustness: {method: beam2, noise: [mild], "
+                                 "execute: {slip_tolerance_m: 0.015, touchdown_guard: false, replan_fallback_width: null}}"))
+    spec = load_suite(path).robustness
+    assert spec.execute == (("replan_fallback_width", None), ("slip_tolerance_m", 0.015), ("touchdown_guard", False))
+    settings = spec.execute_settings()
+    assert (settings.slip_tolerance_m, settings.touchdown_guard, settings.replan_fallback_width) == (0.015, False, None)
+    assert dataclasses.replace(settings, slip_tolerance_m=0.030, touchdown_guard=True, replan_fallback_width=10) == ExecuteSettings()
+    path.write_text(TINY.replace("replay_noise_seeds: 2", "replay_noise_seeds: 2\nrobustness: {method: beam2, noise: [mild]}"))
+    assert load_suite(path).robustness.execute_settings() == ExecuteSettings()
 
 
 def test_generated_terrains_match_the_shipped_ones():

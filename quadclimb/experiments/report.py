@@ -83,6 +83,9 @@ def robustness_markdown(section: dict[str, Any] | None) -> list[str]:
                  f"{seeds[0]}-{seeds[-1]}, {len(runs)} runs, {section['wall_s']:.0f} s of run wall time)", "",
              "| family | mode | noise | climbs | rate | failure kinds | footsteps (median, climbs) | replans (median) | wall per climb (median) |",
              "|---|---|---|---|---|---|---|---|---|"]
+    if changes := section.get("execute"):
+        lines[3:3] = ["The closed loop runs with the shipped `ExecuteSettings` except "
+                      + ", ".join(f"`{k}` = {v!r}" for k, v in changes.items()) + " (the suite's `robustness.execute`).", ""]
     if pending := section.get("runs_pending", 0):
         lines[3:3] = [f"**Partial: {pending} of {pending + len(runs)} runs not made yet** (the same `bench-suite` command "
                       f"makes them). The rates below are of the runs made.", ""]

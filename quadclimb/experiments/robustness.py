@@ -83,8 +83,9 @@ def run_file(cell_directory: Path, level_name: str, mode: str, seed: int) -> Pat
 
 
 def run_inputs(plan_json: Path, level: str, seed: int, mode: str, params_record: dict[str, Any],
-               value_path: Path) -> dict[str, Any]:
-    """Everything that decides a run's result, as plain data."""
+               value_path: Path, execute_settings: ExecuteSettings = EXECUTE_SETTINGS) -> dict[str, Any]:
+    """Everything that decides a run's result, as plain data (a closed-loop run runs with the
+    `execute_settings` recorded here)."""
     plan = read_data_file(plan_json)
     return {
         "plan_sha256": sha256_file(plan_json),
@@ -92,7 +93,7 @@ def run_inputs(plan_json: Path, level: str, seed: int, mode: str, params_record:
         "noise_level_sha256": sha256_file(resolve_noise_level(level)),
         "seed": int(seed),
         "mode": mode,
-        "execute_settings": json.loads(json.dumps(asdict(EXECUTE_SETTINGS))) if mode == "closed_loop" else None,
+        "execute_settings": json.loads(json.dumps(asdict(execute_settings))) if mode == "closed_loop" else None,
         "params": params_record,
         "value_sha256": sha256_file(value_path) if mode == "closed_loop" else None,
         # The closed loop runs the controller, whose moves change with the BLAS kernels in their
@@ -140,7 +141,7 @@ def run_one(job: RunJob) -> dict[str, Any]:
         with SerialExecutor() as executor:
             result = execute(terrain, params, fit.value, level, job.seed, out,
                              provenance(command=f"bench-suite robustness run {out.name}", seed=job.seed),
-                             plan_settings(plan, fit.gamma), EXECUTE_SETTINGS, executor, plan)
+                             plan_settings(plan, fit.gamma), ExecuteSettings(**job.inputs["execute_settings"]), executor, plan)
         # The trajectory is remade by the same execute command (module docstring); the record stays.
         (out / "trajectory.npz").unlink(missing_ok=True)
         totals = result.record["totals"]

@@ -352,7 +352,8 @@ class SuiteRun:
                 for mode in spec.modes:
                     for seed in spec.seeds:
                         path = rb.run_file(directory, spec.level_name(level), mode, seed)
-                        inputs = rb.run_inputs(plan_json, level, seed, mode, params.to_record(), value_path)
+                        inputs = rb.run_inputs(plan_json, level, seed, mode, params.to_record(), value_path,
+                                               spec.execute_settings())
                         record, why = (None, "--fresh") if self.fresh else rb.load_run(path, inputs)
                         if why:
                             stale[why] += 1
@@ -460,7 +461,8 @@ class SuiteRun:
         if self.robustness_runs:
             spec = self.suite.robustness
             document["robustness"] = {"method": spec.method_record(), "noise": list(spec.noise), "seeds": list(spec.seeds),
-                                      "modes": list(spec.modes), "rates": rb.rates(self.robustness_runs),
+                                      "modes": list(spec.modes), "execute": dict(spec.execute),
+                                      "rates": rb.rates(self.robustness_runs),
                                       "wall_s": round(sum(r["wall_s"] for r in self.robustness_runs), 1),
                                       "runs_pending": self.robustness_pending,
                                       "runs": [{k: v for k, v in r.items() if k not in ("inputs", "reasons", "world")} for r in self.robustness_runs]}

@@ -30,6 +30,8 @@ robustness:                       # optional (issue 12; experiments/robustness.p
   noise: [mild, hard]             # noise levels (configs/noise/ names or files)
   seeds: 10                       # seeds 1..10, or a list
   modes: [open_loop, closed_loop]
+  execute: {slip_tolerance_m: 0.015, touchdown_guard: false}   # optional: the closed loop's
+                                  # ExecuteSettings fields that differ from the shipped ones
 ```
 
 `value:` refits eq. 10 on the shipped labels (`configs/labels/step2_6cm.yaml`) with the shipped
@@ -43,12 +45,13 @@ in `configs/params/` (default: the suite run's, the shipped `lowlevel.yaml`). Ev
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
 from quadclimb.artifacts import ArtifactError
 from quadclimb.config import load_terrain, resolve_noise_level, resolve_obstacle, resolve_shipped_file
+from quadclimb.highlevel.execute import ExecuteSettings
 from quadclimb.lowlevel.params import load_params
 from quadclimb.resources import configs_dir
 from quadclimb.scenarios import load_noise_level
@@ -129,6 +132,11 @@ class RobustnessSpec:
     noise: tuple[str, ...]  # noise level names or paths
     seeds: tuple[int, ...]
     modes: tuple[str, ...]  # of ROBUSTNESS_MODES
+    execute: tuple[tuple[str, Any], ...] = ()  # (field, value) of ExecuteSettings the closed loop changes
+
+    def execute_settings(self) -> ExecuteSettings:
+        """The closed loop's settings: the shipped ones with the suite's `execute:` changes."""
+        return ExecuteSettings(**dict(self.execute))
 
     def level_name(self, level: str) -> str:
         """A level's name in run file names: the file's stem."""
@@ -394,7 +402,7 @@ def _method(entry: Any, index: int, file: Path) -> MethodSpec:
 
 def _robustness(entry: Any, file: Path, method_names: list[str]) -> RobustnessSpec:
     key = "robustness"
-    entry = check_mapping(entry, file, key, {"method", "noise", "seeds", "modes"})
+    entry = check_mapping(entry, file, key, {"method", "noise", "seeds", "modes", "execute"})
     noise = entry.get("noise")
     if not isinstance(noise, list) or not noise or not all(isinstance(n, str) for n in noise):
         raise ConfigError(file, f"{key}.noise", f"a non-empty list of noise level names or files, got {noise!r}")
@@ -427,7 +435,29 @@ def _robustness(entry: Any, file: Path, method_names: list[str]) -> RobustnessSp
     modes = entry.get("modes", list(ROBUSTNESS_MODES))
     if not isinstance(modes, list) or not modes or any(m not in ROBUSTNESS_MODES for m in modes) or len(set(modes)) != len(modes):
         raise ConfigError(file, f"{key}.modes", f"a list of distinct modes among {list(ROBUSTNESS_MODES)}, got {modes!r}")
-    return RobustnessSpec(tuple(level_methods), tuple(noise), tuple(seeds), tuple(modes))
+    return RobustnessSpec(tuple(level_methods), tuple(noise), tuple(seeds), tuple(modes),
+                          _execute_changes(entry.get("execute", {}), file, f"{key}.execute"))
+
+
+def _execute_changes(entry: Any, file: Path, key: str) -> tuple[tuple[str, Any], ...]:
+    """`robustness.execute`: fields of `ExecuteSettings` and the values the closed loop runs with
+    instead of the shipped ones, checked by building the settings."""
+    known = {f.name: f for f in fields(ExecuteSettings)}
+    entry = check_mapping(entry, file, key, set(known))
+    defaults = ExecuteSettings()
+    for name, value in entry.items():
+        default = getattr(defaults, name)
+        nullable = "None" in str(known[name].type)
+        kinds = ((bool,) if isinstance(default, bool) else (str,) if isinstance(default, str)
+                 else (int,) if isinstance(default, int) else (int, float))
+        if not ((value is None and nullable) or (isinstance(value, kinds) and (isinstance(default, bool) or not isinstance(value, bool)))):
+            expected = {(bool,): "true or false", (str,): "a string", (int,): "an integer"}.get(kinds, "a number")
+            raise ConfigError(file, f"{key}.{name}", f"{expected}{' or null' if nullable else ''}, got {value!r}")
+        try:
+            ExecuteSettings(**{name: value})
+        except ValueError as error:
+            raise ConfigError(file, f"{key}.{name}", str(error)) from None
+    return tuple(sorted(entry.items()))
 
 
 def load_suite(path: str | Path) -> Suite:
