@@ -448,10 +448,13 @@ def _execute_changes(entry: Any, file: Path, key: str) -> tuple[tuple[str, Any],
     for name, value in entry.items():
         default = getattr(defaults, name)
         nullable = "None" in str(known[name].type)
-        kinds = ((bool,) if isinstance(default, bool) else (str,) if isinstance(default, str)
-                 else (int,) if isinstance(default, int) else (int, float))
-        if not ((value is None and nullable) or (isinstance(value, kinds) and (isinstance(default, bool) or not isinstance(value, bool)))):
-            expected = {(bool,): "true or false", (str,): "a string", (int,): "an integer"}.get(kinds, "a number")
+        if isinstance(default, (bool, str)):  # a switch or a name: exactly that type
+            expected, ok = ("true or false" if isinstance(default, bool) else "a string"), type(value) is type(default)
+        elif isinstance(default, int):  # a count
+            expected, ok = "an integer", isinstance(value, int) and not isinstance(value, bool)
+        else:  # a length, a time, a gain (or None by default)
+            expected, ok = "a number", isinstance(value, (int, float)) and not isinstance(value, bool)
+        if not (ok or (value is None and nullable)):
             raise ConfigError(file, f"{key}.{name}", f"{expected}{' or null' if nullable else ''}, got {value!r}")
         try:
             ExecuteSettings(**{name: value})
