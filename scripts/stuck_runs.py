@@ -10,7 +10,8 @@ prints, per level, how many runs ran out of moves and how many of them were stuc
 run with the reason its climb failed, and how the stuck feet's placements failed at those
 replans' roots (`replan_root_failures`). It reads the runs the suite's results.json counts (so a
 run file left from an older plan, stale for the suite, is not read) and their execution records,
-and simulates nothing (README, "What running out of moves is").
+and simulates nothing (README, "What the controller withstands, plainly";
+docs/robustness_history.md, "What running out of moves is").
 """
 
 from __future__ import annotations

@@ -137,7 +137,7 @@ def test_value_fit_is_reproduced_from_the_labels():
 
 
 def test_the_readmes_count_of_stuck_runs_is_the_committed_records(monkeypatch: pytest.MonkeyPatch):
-    """README "What running out of moves is": scripts/stuck_runs.py on the committed robustness
+    """README "What the controller withstands, plainly": scripts/stuck_runs.py on the committed robustness
     runs (records only, nothing simulated; session 19's suite, `mild` complete, `hard` partial)
     finds 7 of the 8 `mild` runs out of moves stuck behind a foot, and 5 of the 7 `hard` ones."""
     import importlib.util

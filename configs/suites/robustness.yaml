@@ -33,7 +33,7 @@ methods:
   # (session 19); where none keeps the perturbed worlds either, without them at 6 mm, then at 10
   # (session 22; before, at 10 mm at once, which lost the -20 deg step's 6 mm plan). At hard the
   # same two plans climbed 0 of 16 closed loop, their replans (which search with 6 mm too) mostly
-  # out of moves: README, "A slip tolerance for planned moves".
+  # out of moves: docs/robustness_history.md, "A slip tolerance for planned moves".
   # The closed loop's replans search with the same margins (the plan file's settings), but
   # judge each move by one noise-free simulation (`ExecuteSettings.replan_perturbed_worlds`).
   - {name: robust10, planner: beam, width: 10, fallback_width: 30, clearance_m: 0.005, edge_clearance_m: 0.030,
