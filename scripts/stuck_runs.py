@@ -2,7 +2,8 @@
 
     .venv/bin/python scripts/stuck_runs.py [--results results/robustness] [--levels mild hard]
 
-A run that runs out of moves (`max_moves`) is counted as **stuck** when, over its last
+A run that runs out of moves (`max_moves`, or from session 23 `no_progress`: the loop ends a run
+whose body gets no farther in 12 footsteps) is counted as **stuck** when, over its last
 `LAST_FOOTSTEPS` footsteps, the body advanced less than `MAX_ADVANCE_M` along x and at least
 `MIN_SKIPPED_REPLANS` of their replans found no placement of the foot whose turn it was and let
 the next foot of the crawl order go instead (`replan_feet_skipped`, `other_feet_when_stuck`). It
@@ -26,6 +27,7 @@ ROOT = Path(__file__).resolve().parents[1]
 LAST_FOOTSTEPS = 20
 MAX_ADVANCE_M = 0.03
 MIN_SKIPPED_REPLANS = 2
+OUT_OF_MOVES = ("max_moves", "no_progress")  # the failure kinds of a run that ended without a fall or a stuck replan
 
 
 @dataclass
@@ -37,13 +39,13 @@ class LevelCount:
 
 def count_stuck(results: Path, level: str) -> LevelCount:
     """The closed-loop runs of `level` that the suite's `results/results.json` counts and that
-    ran out of moves, and those of them that were stuck (their execution records are in the
-    cells of the level's method, `cells/<obstacle>__<method>/robustness/...`)."""
+    ran out of moves (`OUT_OF_MOVES`), and those of them that were stuck (their execution
+    records are in the cells of the level's method, `cells/<obstacle>__<method>/robustness/...`)."""
     section = json.loads((results / "results.json").read_text())["robustness"]
     method = section["method"] if isinstance(section["method"], str) else section["method"][level]
     count = LevelCount()
     for run in section["runs"]:
-        if run["mode"] != "closed_loop" or run["noise"] != level or run.get("failure_kind") != "max_moves":
+        if run["mode"] != "closed_loop" or run["noise"] != level or run.get("failure_kind") not in OUT_OF_MOVES:
             continue
         count.out_of_moves += 1
         execution = json.loads((results / "cells" / f"{run['obstacle']}__{method}" / run["execution"]).read_text())

@@ -344,6 +344,35 @@ def test_settings_refuse_nonsense():
         replace(SMALL, replan_slip_tolerance_m=0.0)
     with pytest.raises(ValueError, match="estimator"):
         replace(SMALL, estimator="kalman")
+    with pytest.raises(ValueError, match="progress_window"):
+        replace(SMALL, progress_window=0)
+    with pytest.raises(ValueError, match="progress_min_m"):
+        replace(SMALL, progress_min_m=-0.001)
+
+
+def test_no_progress_is_the_last_window_getting_no_farther_than_the_footsteps_before_it():
+    assert not ex.made_no_progress([0.0, 0.0, 0.0], window=3, min_advance_m=0.005)  # no footsteps before the window yet
+    assert ex.made_no_progress([0.0, 0.01, 0.012, 0.014], window=2, min_advance_m=0.005)  # 4 mm past the farthest before
+    assert not ex.made_no_progress([0.0, 0.01, 0.012, 0.016], window=2, min_advance_m=0.005)  # 6 mm
+    # The farthest before the window counts, not the first: a run that fell back and came back is no farther.
+    assert ex.made_no_progress([0.0, 0.05, 0.02, 0.04, 0.052], window=3, min_advance_m=0.005)
+    assert not ex.made_no_progress([0.05, 0.0, 0.056], window=1, min_advance_m=0.005)
+
+
+def test_a_run_whose_body_gets_no_farther_ends_as_no_progress_judged_at_rest(course, tmp_path: Path):
+    """`progress_window`: with 2 footsteps that must carry the body 1 m, the course's run (at
+    `none`, the plan made move for move) ends after its third footstep, before its plan does:
+    rested, judged, not a climb, `no_progress`."""
+    footsteps = len(load_plan(course["plan_json"]).document["footsteps"])
+    assert footsteps > 3
+    settings = replace(SMALL, restart_contacts=True, progress_window=2, progress_min_m=1.0)
+    result = run_course(course, tmp_path / "run", "none", 0, settings=settings)
+    totals = result.record["totals"]
+    assert (totals["footsteps"], totals["stop_reason"], result.failure_kind) == (3, "no_progress", "no_progress")
+    assert not result.success and result.record["rests"][-1]["reason"] == "final"
+    assert result.record["settings"]["progress_window"] == 2
+    # Without it the same run climbs on the plan's footsteps.
+    assert run_course(course, tmp_path / "off", "none", 0, settings=replace(settings, progress_window=None)).success
 
 
 def test_a_gif_draws_the_footholds_and_changes_nothing_else(course, tmp_path: Path):

@@ -359,10 +359,11 @@ def test_a_closed_loop_run_runs_with_the_settings_its_inputs_record(course, tmp_
 
 
 @pytest.mark.parametrize("added", [("frame_gain", "other_feet_when_stuck"), ("replan_fallback_width",), ("replan_slip_tolerance_m",),
-                                   ("touchdown_guard",)])
+                                   ("touchdown_guard",), ("progress_window",)])
 def test_a_run_recorded_before_a_loop_setting_existed_is_stale(tmp_path: Path, added):
     # frame_gain and other_feet_when_stuck (session 9), replan_fallback_width (session 10),
-    # replan_slip_tolerance_m (session 20), touchdown_guard (session 21) change the runs: a record without them ran as the loop did before them
+    # replan_slip_tolerance_m (session 20), touchdown_guard (session 21), progress_window (session 23) change the runs: a record
+    # without them ran as the loop did before them
     # (`ExecuteSettings.BEFORE_FIELDS_EXISTED`) and must be run again.
     from dataclasses import asdict
 

@@ -22,7 +22,9 @@ estimated joints and the servo targets the robot holds) — when
 - `plan_exhausted`: the plan ran out before the goal (a receding-horizon plan does);
 - `goal_not_reached`: the plan ran out at the goal, but after resting on its last targets the
   robot does not climb by DESIGN.md's rule (a foot a few mm short, say).
-A fall (`tip_over`, `non_foot_contact`, `numerical`) ends the run. Why this design, and the
+A fall (`tip_over`, `non_foot_contact`, `numerical`) ends the run; so do `max_moves` moves, or
+`progress_window` footsteps in which the estimated body gets no farther (`no_progress`), each
+judged after a rest as at the end of a plan. Why this design, and the
 measurements behind its numbers, are in `docs/execution_format.md`.
 
 Success: `success.climb_failures` in the noisy world after the robot has rested
@@ -189,6 +191,19 @@ class ExecuteSettings:
             10-16 mm over 1-2 s at `hard` just before they were reached.
         max_moves: moves attempted (reached or failed) before the run gives up; then the robot
             rests and is judged as at the end of a plan (`judge_at_rest`).
+        progress_window: footsteps (reached or failed) in which the estimated body must get
+            `progress_min_m` farther along x than it had ever been before them; when it does
+            not (`made_no_progress`), the robot rests, is judged as at the end of a plan, and
+            the run ends as `no_progress` (None: only `max_moves` ends it). A run stuck behind
+            a foot otherwise shuffles on the spot, replanning every footstep, until its moves
+            run out. Measured on the 423 distinct closed-loop records of sessions 20-22 (suite
+            and ad-hoc runs, `mild` and `hard`, every loop variant of then), 12 footsteps and
+            5 mm stop 69 of the 237 failed runs, 52 of the 71 that ran out of moves, and 2 of the
+            186 climbs, both of which climbed on their 40th and last move after a stall (16
+            footsteps: no climb, 48 failures); on session 21's runs of today's loop (18 at
+            `hard`, 16 at `mild`) it stops the 6 runs that ran out of moves 2-12 footsteps
+            early, and no climb, saving 498 s of replanning of their 3,207 s (session 23).
+        progress_min_m: m the body must advance within `progress_window` footsteps.
         frame_every: control steps between GIF frames (with a GIF).
         restart_contacts: drop the robot world's contact manifolds before every move, as the
             planner does when it restarts a footstep from a saved state (a simulator check, not
@@ -246,10 +261,13 @@ class ExecuteSettings:
                                                        "replan_fallback_width": None, "replan_slip_tolerance_m": None,
                                                        # the odometry at every level but `none` (the
                                                        # readings there); the suites run mild and hard
-                                                       "estimator": "odometry", "touchdown_guard": False}
+                                                       "estimator": "odometry", "touchdown_guard": False,
+                                                       "progress_window": None}
     settle_control_steps: int = 1
     slip_tolerance_m: float = 0.030
     max_moves: int = 40
+    progress_window: int | None = 12
+    progress_min_m: float = 0.005
     frame_every: int = 8
     restart_contacts: bool = False
     replay_targets: bool = False
@@ -267,7 +285,9 @@ class ExecuteSettings:
         for name in ("plan_width", "replan_width", "replan_horizon", "max_moves", "frame_every", "settle_control_steps"):
             if int(getattr(self, name)) < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)!r}")
-        for name in ("drift_tolerance_m", "rest_s", "recovery_rest_s", "slip_tolerance_m"):
+        if self.progress_window is not None and int(self.progress_window) < 1:
+            raise ValueError(f"progress_window must be >= 1 or None, got {self.progress_window!r}")
+        for name in ("drift_tolerance_m", "rest_s", "recovery_rest_s", "slip_tolerance_m", "progress_min_m"):
             if not getattr(self, name) >= 0.0:
                 raise ValueError(f"{name} must be >= 0, got {getattr(self, name)!r}")
         if self.replan_perturbed_worlds is not None and int(self.replan_perturbed_worlds) < 0:
@@ -545,6 +565,15 @@ def nominal_steps_of_plan(plan: LoadedPlan) -> list[PlannedStep]:
             feet = kin.foot_positions(omega)
         steps.append(PlannedStep(action, base, feet, "plan", np.array(a["q_target"][start:stop], dtype=float)))
     return steps
+
+
+def made_no_progress(xs: Sequence[float], window: int, min_advance_m: float) -> bool:
+    """Whether the last `window` of the body positions `xs` (m along x, one per footstep, oldest
+    first) got less than `min_advance_m` past the farthest of those before them
+    (`ExecuteSettings.progress_window`). False while there are no more than `window`."""
+    if len(xs) <= window:
+        return False
+    return max(xs[-window:]) - max(xs[:-window]) < min_advance_m
 
 
 def _plain_float(value: float) -> float | None:
@@ -1033,8 +1062,22 @@ class ClosedLoopRun:
             self.finish(False, otherwise, reasons, otherwise)
         return reasons
 
+    def out_of_moves(self) -> str | None:
+        """Why the run ends after the footstep just recorded, short of a fall or a climb:
+        `max_moves`, `no_progress` (`ExecuteSettings.progress_window`, judged on the estimated
+        body, which is all the robot knows), or None to go on."""
+        settings = self.settings
+        if len(self.footsteps) >= settings.max_moves:
+            return "max_moves"
+        if settings.progress_window is not None:
+            xs = [float(step["estimated_base_pos"][0]) for step in self.footsteps]
+            if made_no_progress(xs, int(settings.progress_window), settings.progress_min_m):
+                return "no_progress"
+        return None
+
     def run(self, on_footstep: Callable[[ClosedLoopRun], None] | None = None) -> None:
-        """Follow, check and replan until a climb, a fall, or `max_moves` (module docstring)."""
+        """Follow, check and replan until a climb, a fall, `max_moves` or `no_progress` (module
+        docstring)."""
         settings = self.settings
         while True:
             if not self.queue:
@@ -1068,8 +1111,8 @@ class ClosedLoopRun:
                 self.queue, self.queue_reaches_goal = [], False
                 if on_footstep is not None:
                     on_footstep(self)
-                if len(self.footsteps) >= settings.max_moves:
-                    self.judge_at_rest("max_moves")
+                if (stop := self.out_of_moves()) is not None:
+                    self.judge_at_rest(stop)
                     return
                 if not self.replan(f"move_failed: {outcome.status}", estimate):
                     self.finish(False, "stuck", ["every placement of the replan failed in the planner's world"], "stuck")
@@ -1081,8 +1124,8 @@ class ClosedLoopRun:
             self.record_footstep(step, outcome, rows, estimate, drift)
             if on_footstep is not None:
                 on_footstep(self)
-            if len(self.footsteps) >= settings.max_moves:
-                self.judge_at_rest("max_moves")
+            if (stop := self.out_of_moves()) is not None:
+                self.judge_at_rest(stop)
                 return
             if self.queue and drift is not None and drift > settings.drift_tolerance_m:
                 if not self.replan(f"drift: {drift * 1e3:.1f} mm", estimate):
