@@ -138,8 +138,8 @@ def test_value_fit_is_reproduced_from_the_labels():
 
 def test_the_readmes_count_of_stuck_runs_is_the_committed_records(monkeypatch: pytest.MonkeyPatch):
     """README "What the controller withstands, plainly": scripts/stuck_runs.py on the committed robustness
-    runs (records only, nothing simulated; session 19's suite, `mild` complete, `hard` partial)
-    finds 7 of the 8 `mild` runs out of moves stuck behind a foot, and 5 of the 7 `hard` ones."""
+    runs (records only, nothing simulated; session 23's suite, `mild` complete, `hard` partial)
+    finds every run out of moves stuck behind a foot: the 3 at `mild` and the 22 at `hard`."""
     import importlib.util
     import sys
 
@@ -148,7 +148,7 @@ def test_the_readmes_count_of_stuck_runs_is_the_committed_records(monkeypatch: p
     monkeypatch.setitem(sys.modules, "stuck_runs", stuck_runs)  # its dataclass looks its module up there
     spec.loader.exec_module(stuck_runs)
     mild, hard = (stuck_runs.count_stuck(ROOT / "results" / "robustness", level) for level in ("mild", "hard"))
-    assert (len(mild.stuck), mild.out_of_moves) == (7, 8)
-    assert (len(hard.stuck), hard.out_of_moves) == (5, 7)
-    assert sum(1 for obstacle, _, _ in mild.stuck if obstacle.startswith("irregular")) == 5
-    assert mild.root_failures.most_common(1) == [("clearance", 366)]
+    assert (len(mild.stuck), mild.out_of_moves) == (3, 3)
+    assert (len(hard.stuck), hard.out_of_moves) == (22, 22)
+    assert sum(1 for obstacle, _, _ in hard.stuck if obstacle.startswith("step")) == 10
+    assert hard.root_failures.most_common(1) == [("clearance", 627)]
