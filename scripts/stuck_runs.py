@@ -5,9 +5,10 @@
 A run that runs out of moves (`max_moves`, or from session 23 `no_progress`: the loop ends a run
 whose body gets no farther in 12 footsteps) is counted as **stuck** when, over its last
 `LAST_FOOTSTEPS` footsteps (`NO_PROGRESS_FOOTSTEPS` for `no_progress`, the loop's window, since
-such a run has ended within that many of its stall), the body advanced less than `MAX_ADVANCE_M` along x and at least
-`MIN_SKIPPED_REPLANS` of their replans found no placement of the foot whose turn it was and let
-the next foot of the crawl order go instead (`replan_feet_skipped`, `other_feet_when_stuck`). It
+such a run ends within that many footsteps of its stall), the body advanced less than
+`MAX_ADVANCE_M` along x and at least `MIN_SKIPPED_REPLANS` of their replans found no placement
+of the foot whose turn it was and let the next foot of the crawl order go instead
+(`replan_feet_skipped`, `other_feet_when_stuck`). It
 prints, per level, how many runs ran out of moves and how many of them were stuck, each stuck
 run with the reason its climb failed, and how the stuck feet's placements failed at those
 replans' roots (`replan_root_failures`). It reads the runs the suite's results.json counts (so a
