@@ -138,8 +138,8 @@ def test_value_fit_is_reproduced_from_the_labels():
 
 def test_the_readmes_count_of_stuck_runs_is_the_committed_records(monkeypatch: pytest.MonkeyPatch):
     """README "What the controller withstands, plainly": scripts/stuck_runs.py on the committed robustness
-    runs (records only, nothing simulated; session 23's suite, `mild` complete, `hard` partial)
-    finds every run out of moves stuck behind a foot: the 3 at `mild` and the 22 at `hard`."""
+    runs (records only, nothing simulated; session 23's suite, all 320 runs)
+    finds the runs out of moves stuck behind a foot: all 3 at `mild`, 26 of the 28 at `hard`."""
     import importlib.util
     import sys
 
@@ -149,6 +149,6 @@ def test_the_readmes_count_of_stuck_runs_is_the_committed_records(monkeypatch: p
     spec.loader.exec_module(stuck_runs)
     mild, hard = (stuck_runs.count_stuck(ROOT / "results" / "robustness", level) for level in ("mild", "hard"))
     assert (len(mild.stuck), mild.out_of_moves) == (3, 3)
-    assert (len(hard.stuck), hard.out_of_moves) == (22, 22)
+    assert (len(hard.stuck), hard.out_of_moves) == (26, 28)
     assert sum(1 for obstacle, _, _ in hard.stuck if obstacle.startswith("step")) == 10
-    assert hard.root_failures.most_common(1) == [("clearance", 627)]
+    assert hard.root_failures.most_common(1) == [("clearance", 684)]
