@@ -4,7 +4,7 @@
 
 A run that runs out of moves (`max_moves`, or from session 23 `no_progress`: the loop ends a run
 whose body gets no farther in 12 footsteps) is counted as **stuck** when, over its last
-`LAST_FOOTSTEPS` footsteps (`NO_PROGRESS_FOOTSTEPS` for `no_progress`, the loop's window, since
+`LAST_FOOTSTEPS` footsteps (for `no_progress`, the `progress_window` its record ran with, since
 such a run ends within that many footsteps of its stall), the body advanced less than
 `MAX_ADVANCE_M` along x and at least `MIN_SKIPPED_REPLANS` of their replans found no placement
 of the foot whose turn it was and let the next foot of the crawl order go instead
@@ -27,7 +27,6 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 LAST_FOOTSTEPS = 20
-NO_PROGRESS_FOOTSTEPS = 12  # ExecuteSettings.progress_window
 MAX_ADVANCE_M = 0.03
 MIN_SKIPPED_REPLANS = 2
 OUT_OF_MOVES = ("max_moves", "no_progress")  # the failure kinds of a run that ended without a fall or a stuck replan
@@ -52,7 +51,8 @@ def count_stuck(results: Path, level: str) -> LevelCount:
             continue
         count.out_of_moves += 1
         execution = json.loads((results / "cells" / f"{run['obstacle']}__{method}" / run["execution"]).read_text())
-        last = execution["footsteps"][-(NO_PROGRESS_FOOTSTEPS if run["failure_kind"] == "no_progress" else LAST_FOOTSTEPS):]
+        window = execution["settings"]["progress_window"] if run["failure_kind"] == "no_progress" else LAST_FOOTSTEPS
+        last = execution["footsteps"][-window:]
         advance = last[-1]["base_pos"][0] - last[0]["base_pos"][0]
         skipped = [step for step in last if (step.get("replan_feet_skipped") or 0) >= 1]
         if advance < MAX_ADVANCE_M and len(skipped) >= MIN_SKIPPED_REPLANS:
