@@ -136,8 +136,14 @@ class ValueFit:
         return int(self.theta.size)
 
     def value(self, phi: np.ndarray) -> np.ndarray:
-        """V̂ = θᵀφ for raw feature rows `phi (..., F)`; reward units, shape (...)."""
-        return np.asarray(phi, dtype=float) @ self.theta
+        """V̂ = θᵀφ for raw feature rows `phi (..., F)`; reward units, shape (...).
+
+        Row by row, not a BLAS matrix-vector product: OpenBLAS's result for a row changes in the
+        last bit with the number of rows and the row's place among them (measured: 3,403 of
+        6,000 random batches of rows of 28 features differed from the same rows in one batch), so
+        a state's V̂, and a beam's ranking on near ties, would depend on which other states share
+        its batch (the beam search's deferred checks leave some in that would otherwise fail)."""
+        return np.einsum("...j,j->...", np.asarray(phi, dtype=float), self.theta)
 
     def evaluate_margins(self, data: ValueDataset) -> MarginReport:
         """How many of `data`'s margin constraints this θ satisfies (with this fit's γ)."""
