@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import types
 from pathlib import Path
 
 import numpy as np
@@ -12,7 +13,7 @@ from quadclimb.config import load_terrain, resolve_obstacle
 from quadclimb.highlevel.commands import ACTION_GRIDS, planner_settings
 from quadclimb.highlevel.features import FEATURE_NAMES
 from quadclimb.highlevel.labels import load_hand_labels, progress_heuristic, suboptimal_actions
-from quadclimb.highlevel.mdp import FootAction, FootstepMDP, PlannerSettings
+from quadclimb.highlevel.mdp import FootAction, FootstepMDP, PlannerSettings, state_key
 from quadclimb.highlevel.planner import BeamExpander, plan_footsteps
 from quadclimb.lowlevel.params import DEFAULT_INITIAL
 from quadclimb.parallel import ProcessExecutor, SerialExecutor
@@ -378,7 +379,8 @@ def test_a_plan_with_no_move_surviving_the_perturbed_worlds_is_searched_again_wi
                                settings=dataclasses.replace(base, perturbed_worlds=2, perturbed_noise=icy))
     assert [a.index for a in fell_back.best.path] == [a.index for a in plain.best.path] and fell_back.best.g == plain.best.g
     assert fell_back.perturbed_fallback_from == 2 and fell_back.settings.perturbed_worlds == 0
-    assert fell_back.moves_simulated >= 9 + plain.moves_simulated  # the first search's first depth at least, then the plain one
+    # the first search's first depth at least, then the plain one's moves, simulated or carried over
+    assert fell_back.moves_simulated + fell_back.moves_carried >= 9 + plain.moves_simulated
     assert fell_back.perturbed_moves > 0 and any(k.startswith("perturbed_") for k in fell_back.move_outcomes)
 
 
@@ -419,6 +421,90 @@ def test_a_plan_with_no_move_within_the_slip_tolerance_is_searched_again_at_the_
     assert fell_back.slip_fallback_from == 0.0001 and fell_back.settings.slip_tolerance_m == PlannerSettings().slip_tolerance_m
     assert fell_back.perturbed_fallback_from is None
     assert fell_back.moves_simulated >= 9 + plain.moves_simulated and fell_back.move_outcomes.get("support_slip", 0) >= 9
+
+
+@pytest.mark.parametrize("given_up", ["slip", "worlds"])
+def test_a_search_with_a_margin_given_up_takes_over_the_moves_that_end_the_same(tmp_path: Path, given_up: str):
+    # A search at the default slip tolerance after one at 3 mm (some moves from flat ground's
+    # start drift 3-10 mm, most less), or without perturbed worlds after one with two of `mild`'s
+    # (some moves fail in them, most do not): its plan is the plain search's to the bit, and the
+    # moves it took over are the ones it did not simulate.
+    import quadclimb.highlevel.planner as planner_module
+
+    cfg = load_terrain(resolve_obstacle("flat"))
+    base = planner_settings(9, max_steps=2)
+    plain = plan_footsteps(cfg, PARAMS, progress_heuristic, SerialExecutor(), width=2, settings=base)
+    if given_up == "slip":
+        tight = dataclasses.replace(base, slip_tolerance_m=0.003)
+    else:
+        mild = str(_noise_file(tmp_path, "mildish", friction_scale=[0.5, 0.7]))
+        tight = dataclasses.replace(base, perturbed_worlds=2, perturbed_noise=mild)
+    first = planner_module._plan_footsteps(cfg, PARAMS, progress_heuristic, SerialExecutor(), 2, tight, False, None, None, None, [])
+    statuses = first.move_outcomes
+    assert statuses.get("reached", 0) > 0 and any(k in ("support_slip", "perturbed_support_slip") or k.startswith("perturbed_")
+                                                  for k in statuses)  # both kinds of move met
+    fell_back = plan_footsteps(cfg, PARAMS, progress_heuristic, SerialExecutor(), width=2, settings=tight)
+    assert dataclasses.replace(fell_back.settings, perturbed_noise=base.perturbed_noise) == base and not first.success
+    assert [a.index for a in fell_back.best.path] == [a.index for a in plain.best.path] and fell_back.best.g == plain.best.g
+    assert state_key(fell_back.best.state) == state_key(plain.best.state)
+    assert fell_back.moves_carried > 0
+    assert fell_back.moves_simulated == first.moves_simulated + plain.moves_simulated - fell_back.moves_carried
+
+
+def test_a_robust_beam_search_runs_in_the_perturbed_worlds_only_the_moves_its_beam_can_take(tmp_path: Path):
+    # Judging every reached move in the perturbed worlds, or only those the beam search asks
+    # for (`defer_perturbed`), gives the same plan to the bit, with fewer perturbed runs.
+    from quadclimb.highlevel.search import beam_search
+
+    cfg = load_terrain(resolve_obstacle("flat"))
+    slippery = str(_noise_file(tmp_path, "slippery", friction_scale=[0.5, 0.7]))
+    settings = dataclasses.replace(planner_settings(9, max_steps=2), perturbed_worlds=2, perturbed_noise=slippery)
+    results, expanders = [], []
+    for defer in (False, True):
+        mdp = FootstepMDP(cfg, PARAMS, settings)
+        try:
+            expander = BeamExpander(mdp, SerialExecutor(), defer_perturbed=defer)
+            score = lambda states: progress_heuristic(np.stack([mdp.features(s) for s in states]))  # noqa: E731
+            results.append(beam_search(mdp.root(), expander, score, 2, max_depth=2, gamma=settings.gamma,
+                                       confirm=expander.confirm if defer else None))
+            expanders.append(expander)
+        finally:
+            mdp.close()
+    eager, deferred = results
+    assert [a.index for a in deferred.best.path] == [a.index for a in eager.best.path] and deferred.best.g == eager.best.g
+    assert state_key(deferred.best.state) == state_key(eager.best.state)
+    assert deferred.best.transitions and all(t.info["record"].perturbed_moves == 2 for t in deferred.best.transitions)
+    assert any(k.startswith("perturbed_") for k in expanders[0].outcomes)  # some moves fail in the worlds
+    assert expanders[1].unjudged() > 0 and expanders[1].perturbed_moves < expanders[0].perturbed_moves
+    assert expanders[0].unjudged() == 0 and expanders[1].moves == expanders[0].moves
+
+
+def _record(status: str, drift: float = 0.002):
+    return types.SimpleNamespace(status=status, outcome=types.SimpleNamespace(max_support_drift=drift))
+
+
+def test_which_moves_carry_over_to_a_search_with_a_margin_given_up():
+    from quadclimb.highlevel.planner import carries_over
+
+    tight = PlannerSettings(slip_tolerance_m=0.006, perturbed_worlds=3)
+    loose, alone, alone_tight = (dataclasses.replace(tight, slip_tolerance_m=0.010), dataclasses.replace(tight, perturbed_worlds=0),
+                                 dataclasses.replace(tight, slip_tolerance_m=0.010, perturbed_worlds=0))
+    # a looser tolerance, the same worlds: everything but a slip
+    assert carries_over(_record("reached"), tight, loose) and carries_over(_record("clearance"), tight, loose)
+    assert carries_over(_record("perturbed_tip_over"), tight, loose)
+    assert not carries_over(_record("support_slip"), tight, loose)
+    assert not carries_over(_record("perturbed_support_slip"), tight, loose)
+    # a tighter tolerance: only moves whose feet stayed within it, never the perturbed runs' verdicts
+    assert carries_over(_record("clearance", 0.005), alone_tight, alone) and not carries_over(_record("clearance", 0.007), alone_tight, alone)
+    assert not carries_over(_record("reached", 0.005), loose, tight)
+    assert carries_over(_record("reached", 0.005), loose, alone)
+    # without the worlds: a move that reached in all of them or failed before them
+    assert carries_over(_record("reached"), tight, alone) and carries_over(_record("non_foot_contact"), tight, alone)
+    assert not carries_over(_record("perturbed_clearance"), tight, alone)
+    # with worlds a search without them never ran; other settings than the two margins; screened
+    assert not carries_over(_record("reached"), alone, tight) and carries_over(_record("clearance"), alone, tight)
+    assert not carries_over(_record("reached"), tight, dataclasses.replace(loose, clearance_m=0.005))
+    assert not carries_over(types.SimpleNamespace(status="on_edge", outcome=None), tight, loose)
 
 
 def test_perturbed_worlds_are_drawn_from_seeds_no_robustness_run_is_judged_with():

@@ -620,3 +620,72 @@ def test_lazy_expansion_rejects_bad_settings():
         LazyExpansion(lambda s: [], lambda p: [], margin=-1.0)
     with pytest.raises(ValueError, match="batch"):
         LazyExpansion(lambda s: [], lambda p: [], batch=0)
+
+
+def deferred_tree(seed: int, p_check_fails: float = 0.4):
+    """A random tree whose every non-failed move has a check deferred to `confirm` (failing with
+    `p_check_fails`, as a robust plan's move may fail in a perturbed world): the table with every
+    check made (the eager search's), the table with those moves provisional, and confirm()."""
+    rng = np.random.default_rng(1000 + seed)
+    eager_table = random_tree(seed, branching=4, depth=5)
+    values = {s: float(rng.normal()) for s in eager_table}
+    deferred_table: dict = {}
+    final: dict = {}
+    for state, transitions in eager_table.items():
+        eager_row, deferred_row = [], []
+        for tr in transitions:
+            if tr.failed:
+                eager_row.append(tr)
+                deferred_row.append(tr)
+                continue
+            provisional = Transition(tr.action, tr.reward, tr.state, tr.terminal, tr.success, provisional=True)
+            outcome = Transition(tr.action, -3.0, tr.state, terminal=True) if rng.random() < p_check_fails else tr
+            final[id(provisional)] = outcome
+            eager_row.append(outcome)
+            deferred_row.append(provisional)
+        eager_table[state], deferred_table[state] = eager_row, deferred_row
+    confirmed: list = []
+
+    def confirm(transitions):
+        confirmed.extend(transitions)
+        return [final[id(t)] for t in transitions]
+
+    return eager_table, deferred_table, values, confirm, confirmed
+
+
+@pytest.mark.parametrize("seed", range(12))
+@pytest.mark.parametrize("width", [1, 2, 3])
+def test_deferred_checks_give_the_search_that_checks_every_child(seed, width):
+    eager_table, deferred_table, values, confirm, confirmed = deferred_tree(seed)
+    eager = beam_search((), TableMDP(eager_table, values).expand, TableMDP(eager_table, values).value, width=width,
+                        max_depth=5, gamma=GAMMA)
+    deferred = beam_search((), TableMDP(deferred_table, values).expand, TableMDP(deferred_table, values).value, width=width,
+                           max_depth=5, gamma=GAMMA, confirm=confirm)
+    assert deferred.success == eager.success and deferred.best.path == eager.best.path and deferred.best.g == eager.best.g
+    assert [(d.depth, d.beam_size, d.best_score, d.best_success_g) for d in deferred.log] == \
+        [(d.depth, d.beam_size, d.best_score, d.best_success_g) for d in eager.log]
+    assert deferred.stop_reason == eager.stop_reason
+    assert not any(t.provisional for t in deferred.best.transitions)
+    provisional = sum(t.provisional for row in deferred_table.values() for t in row)
+    assert len(confirmed) <= provisional and len({id(t) for t in confirmed}) == len(confirmed)  # each judged once
+
+
+def test_deferred_checks_judge_only_the_children_that_can_enter_the_beam():
+    # Four open children scored 4 > 3 > 2 > 1 (V̂ 0): with width 2 the best two are judged; the
+    # best fails, so the third is judged next, and the last never is.
+    kids = [Transition(a, r, a, provisional=True) for a, r in zip("abcd", (4.0, 3.0, 2.0, 1.0))]
+    failing = {"a"}
+    judged: list[list[str]] = []
+
+    def confirm(transitions):
+        judged.append([t.action for t in transitions])
+        return [Transition(t.action, -5.0, t.state, terminal=True) if t.action in failing else
+                Transition(t.action, t.reward, t.state) for t in transitions]
+
+    table = {"root": kids}
+    res = beam_search("root", TableMDP(table, {}).expand, TableMDP(table, {}).value, width=2, max_depth=1, gamma=GAMMA,
+                      confirm=confirm)
+    assert judged == [["a", "b"], ["c"]]
+    assert [f.path for f in res.failures] == [("a",)] and res.best.path == ("b",)
+    with pytest.raises(ValueError, match="confirm"):
+        beam_search("root", TableMDP(table, {}).expand, TableMDP(table, {}).value, width=2, max_depth=1, gamma=GAMMA)

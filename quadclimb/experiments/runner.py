@@ -243,7 +243,11 @@ class SuiteRun:
             extra = {"stop_reason": result.search.stop_reason, "widths_searched": list(result.widths_searched),
                      # a robust margin the planner gave up because no plan kept it (`plan_footsteps`)
                      "slip_fallback_from": result.slip_fallback_from, "perturbed_fallback_from": result.perturbed_fallback_from,
-                     "margin_fallback_order": MARGIN_FALLBACK_ORDER}
+                     "margin_fallback_order": MARGIN_FALLBACK_ORDER,
+                     # moves a search with a margin given up took over from the one before it
+                     "moves_carried": result.moves_carried,
+                     # reached moves the beam search never ran in the perturbed worlds (it could not take them)
+                     "perturbed_unjudged": result.perturbed_unjudged}
         wall = time.perf_counter() - start
         command = f"quadclimb bench-suite --suite {self.suite.path} (cell {obstacle} x {method_name})"
         prov = provenance(command=command, seed=None, configs={"obstacle": terrain_path, "params": params_path, "value": value_path})

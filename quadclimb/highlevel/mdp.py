@@ -280,15 +280,17 @@ class FootstepMDP:
         `FootstepClimb-v0` environment's, never for planning. `std` = 0 draws nothing."""
         self._servo_noise_std, self._rng = float(std), rng
 
-    def step(self, state: PlanState, action: FootAction) -> Transition:
-        """F(s, a) and R(s, a): run the move from s in this MDP's simulator."""
+    def step(self, state: PlanState, action: FootAction, defer_perturbed: bool = False) -> Transition:
+        """F(s, a) and R(s, a): run the move from s in this MDP's simulator. `defer_perturbed`: a
+        move reached here is not yet run in the perturbed worlds; its transition is provisional
+        (`settle` makes it final), as it will be if it reaches in all of them."""
         self._check_foot(state, action)
         self.world.set_compact_state(state.compact)
         outcome = move_foot(self.world, action.foot, np.array(action.target), self.params, self._rng, limits=self.limits,
                             servo_noise_std=self._servo_noise_std)
-        return self._transition(state, action, outcome)
+        return self._transition(state, action, outcome, defer_perturbed)
 
-    def step_many(self, state: PlanState, actions: Sequence[FootAction]) -> list[Transition]:
+    def step_many(self, state: PlanState, actions: Sequence[FootAction], defer_perturbed: bool = False) -> list[Transition]:
         """`step(state, a)` for each of `actions`, bit for bit, simulating their common start once.
 
         A move begins with the centering phase, in which the goal plays no part
@@ -297,7 +299,7 @@ class FootstepMDP:
         continues from there (`FootMove.fork`); a goal the shared steps would already have ended
         is run from the start. With servo noise every move is run apart."""
         if len(actions) < 2 or self._servo_noise_std > 0.0:
-            return [self.step(state, a) for a in actions]
+            return [self.step(state, a, defer_perturbed) for a in actions]
         for a in actions:
             self._check_foot(state, a)
         world = self.world
@@ -313,12 +315,12 @@ class FootstepMDP:
             for a in actions:
                 move = shared.fork(np.array(a.target))
                 if move is None:
-                    out.append(self.step(state, a))
+                    out.append(self.step(state, a, defer_perturbed))
                     continue
                 world.restore(snap)
                 while move.status is None:
                     move._advance(move.policy_delta())
-                transition = self._transition(state, a, move.outcome())
+                transition = self._transition(state, a, move.outcome(), defer_perturbed)
                 record = transition.info["record"]
                 if shared_counted:
                     record.simulated_s -= shared_s
@@ -341,14 +343,20 @@ class FootstepMDP:
             "failure": -self.settings.failure_penalty if failed else 0.0,
         }
 
-    def _transition(self, state: PlanState, action: FootAction, outcome: MoveOutcome) -> Transition:
-        """The transition of a move that has just ended in this MDP's world."""
+    def _transition(self, state: PlanState, action: FootAction, outcome: MoveOutcome, defer_perturbed: bool = False) -> Transition:
+        """The transition of a move that has just ended in this MDP's world; with
+        `defer_perturbed`, a reached move's is provisional on the perturbed worlds."""
         after = self._state_here(state.steps + 1, state.sim_time + outcome.duration)
         perturbed_s, perturbed_moves = 0.0, 0
+        deferred = None
         if outcome.reached and self.perturbed:
-            kind, perturbed_s, perturbed_moves = self._perturbed_failure(state, action)
-            if kind is not None:
-                outcome = dataclasses.replace(outcome, status=f"perturbed_{kind}")
+            if defer_perturbed:
+                deferred = DeferredVerdict(state, action, after, outcome)
+            else:
+                kind, perturbed_s, perturbed_moves = self._perturbed_failure(state, action)
+                if kind is not None:
+                    return self._failed_in_perturbed_world(DeferredVerdict(state, action, after, outcome), kind,
+                                                           outcome.duration + perturbed_s, perturbed_moves)
         failed = not outcome.reached
         parts = self.reward_parts(float(after.cg[0] - state.cg[0]), outcome.duration, failed)
         success = not failed and self.is_goal(after, self.world.standing_feet())
@@ -364,8 +372,35 @@ class FootstepMDP:
             state=after,
             terminal=failed or success,
             success=success,
-            info={"record": record},
+            info={"record": record} if deferred is None else {"record": record, "deferred": deferred},
+            provisional=deferred is not None,
         )
+
+    def _failed_in_perturbed_world(self, deferred: DeferredVerdict, kind: str, simulated_s: float, moves: int) -> Transition:
+        """The failed transition of a move reached in this world that failed (`kind`) in a
+        perturbed one: the state where the move ended here, no rest, the failure penalty;
+        `simulated_s` in all, `moves` perturbed runs."""
+        outcome = dataclasses.replace(deferred.outcome, status=f"perturbed_{kind}")
+        parts = self.reward_parts(float(deferred.after.cg[0] - deferred.state.cg[0]), outcome.duration, True)
+        record = StepRecord(outcome.status, outcome.duration, parts, outcome, simulated_s=simulated_s, perturbed_moves=moves)
+        return Transition(action=deferred.action, reward=float(sum(parts.values())), state=deferred.after, terminal=True,
+                          success=False, info={"record": record})
+
+    def perturbed_verdict(self, state: PlanState, action: FootAction) -> tuple[str | None, float, int]:
+        """The perturbed worlds' verdict on a move from `state`: (the kind it failed of in the
+        first world it failed in, or None; s simulated; runs made)."""
+        return self._perturbed_failure(state, action)
+
+    def settle(self, provisional: Transition, verdict: tuple[str | None, float, int]) -> Transition:
+        """The transition a provisional one (`step(..., defer_perturbed=True)`) is, given its
+        move's `perturbed_verdict`: the same one, with the perturbed runs counted, when it reached in
+        every perturbed world, else the failure the eager `step` makes. Bit for bit either way:
+        the perturbed runs start from the move's start state and change nothing of this world's."""
+        kind, seconds, moves = verdict
+        if kind is not None:
+            simulated_s = provisional.info["record"].simulated_s + seconds  # a centering shared with siblings (`step_many`) counted once
+            return self._failed_in_perturbed_world(provisional.info["deferred"], kind, simulated_s, moves)
+        return settled(provisional, seconds, moves)
 
     def _perturbed_failure(self, state: PlanState, action: FootAction) -> tuple[str | None, float, int]:
         """The move of `action` from `state` in each perturbed world in turn, until one fails:
@@ -419,6 +454,26 @@ class FootstepMDP:
 
     def expand(self, state: PlanState, actions: list[FootAction] | None = None) -> list[Transition]:
         return [self.step(state, a) for a in (actions if actions is not None else self.actions(state))]
+
+
+@dataclass(frozen=True, eq=False)
+class DeferredVerdict:
+    """What a provisional transition needs to become final once the perturbed worlds have
+    judged its move: the move's start state and placement, and the state and outcome where the
+    move ended in the planner's world (before any rest), which a failure keeps."""
+
+    state: PlanState
+    action: FootAction
+    after: PlanState
+    outcome: MoveOutcome
+
+
+def settled(provisional: Transition, perturbed_s: float = 0.0, perturbed_moves: int = 0) -> Transition:
+    """A provisional transition as final: its move reached in every perturbed world
+    (`perturbed_s` seconds over `perturbed_moves` runs), or there are none to judge it."""
+    record: StepRecord = provisional.info["record"]
+    final_record = dataclasses.replace(record, simulated_s=record.simulated_s + perturbed_s, perturbed_moves=perturbed_moves)
+    return dataclasses.replace(provisional, info={"record": final_record}, provisional=False)
 
 
 def state_key(state: PlanState) -> bytes:

@@ -482,6 +482,12 @@ def write_plan(
             # the slip tolerance asked for (m), when no plan kept every support foot within it
             # and this plan was searched again at the default (`settings` are that search's)
             "slip_fallback_from": result.slip_fallback_from,
+            # moves a search with a margin given up took over from the searches before it,
+            # simulated to the same end there (`planner.carries_over`); not in `moves_simulated`
+            "moves_carried": result.moves_carried,
+            # reached moves never run in the perturbed worlds, since they could not enter the
+            # beam (counted `reached` in `move_outcomes`)
+            "perturbed_unjudged": result.perturbed_unjudged,
         },
         "final_state": {
             "base_pos": final.omega[:3],

@@ -7,6 +7,9 @@ With the settings' `lookahead` (the default) placements a kinematic screen rules
 children never simulated (`lookahead.Lookahead`), and with `early_ends` moves that cannot succeed
 stop early; opt-in, `LookaheadSettings.lazy_margin` simulates placements in the order of their
 kinematically predicted Q̂ until no unsimulated one could enter the beam (`search.LazyExpansion`).
+With perturbed worlds (a robust plan), a reached move is run in them only when the beam could take
+it (`search.py`, "Deferred checks"), and a search again with a margin given up takes over the
+moves of the one before that would end the same (`carries_over`); neither changes the plan.
 `PlannerSettings.exhaustive()` simulates every placement to its end (the paper's planner). A worker keeps one
 `FootstepMDP` (one simulator) per terrain and parameter set in its `MDPCache` (the executor's
 per-worker context, closed with it); states travel as `CompactState`s, which give the same move
@@ -26,7 +29,7 @@ import numpy as np
 
 from quadclimb.config import TerrainConfig, load_terrain
 from quadclimb.highlevel.features import feature_matrix
-from quadclimb.highlevel.mdp import FootAction, FootstepMDP, PlannerSettings, PlanState, state_key
+from quadclimb.highlevel.mdp import FootAction, FootstepMDP, PlannerSettings, PlanState, StepRecord, settled, state_key
 from quadclimb.highlevel.search import (
     LazyExpansion,
     Node,
@@ -63,13 +66,14 @@ class ExpandJob:
     settings: PlannerSettings
     state: PlanState
     actions: tuple[FootAction, ...]
+    defer_perturbed: bool = False  # reached moves come back provisional (`FootstepMDP.step`)
 
     @classmethod
-    def of(cls, mdp: FootstepMDP, state: PlanState, *actions: FootAction) -> ExpandJob:
+    def of(cls, mdp: FootstepMDP, state: PlanState, *actions: FootAction, defer_perturbed: bool = False) -> ExpandJob:
         """The job that runs `actions` from `state` in a copy of `mdp`."""
         if mdp.cfg.path is None:
             raise ValueError("the terrain must come from a file (workers load it by path)")
-        return cls(mdp.cfg.path, mdp.params.to_message(), mdp.settings, state, actions)
+        return cls(mdp.cfg.path, mdp.params.to_message(), mdp.settings, state, actions, defer_perturbed)
 
     @property
     def action(self) -> FootAction:
@@ -100,7 +104,12 @@ class MDPCache:
 
 def run_expand_job(cache: MDPCache, job: ExpandJob) -> list[Transition]:
     """Module-level so worker processes can unpickle it."""
-    return cache.get(job).step_many(job.state, job.actions)
+    return cache.get(job).step_many(job.state, job.actions, job.defer_perturbed)
+
+
+def run_verdict_job(cache: MDPCache, job: ExpandJob) -> tuple[str | None, float, int]:
+    """The perturbed worlds' verdict on the job's one move (`FootstepMDP.perturbed_verdict`)."""
+    return cache.get(job).perturbed_verdict(job.state, job.action)
 
 
 def run_expand_jobs(
@@ -123,10 +132,19 @@ class BeamExpander:
     lookahead, `lazy(value)` is the `LazyExpansion` that simulates only what can matter. Counts
     what it did for the plan's statistics."""
 
-    def __init__(self, mdp: FootstepMDP, executor: Executor, on_moves: Callable[[int], None] | None = None):
+    def __init__(self, mdp: FootstepMDP, executor: Executor, on_moves: Callable[[int], None] | None = None,
+                 earlier: Sequence[MovesMade] = (), defer_perturbed: bool = False):
+        """`earlier`: the moves of searches before this one with other margins (`plan_footsteps`
+        giving a margin up), each taken instead of simulating it again where `carries_over` says
+        this search's settings would simulate it to the same end. `defer_perturbed`: with the
+        MDP's perturbed worlds, a reached move comes back provisional and is run in them only when
+        the search asks (`confirm`, the beam search's deferred checks)."""
         self.mdp = mdp
         self.executor = executor
+        self.earlier = tuple(earlier)
+        self.defer_perturbed = bool(defer_perturbed and mdp.perturbed)
         self.moves = 0
+        self.moves_carried = 0  # transitions taken from `earlier` searches, not simulated
         self.simulated_s = 0.0  # s the simulator ran, over all moves (a shared centering once)
         self.perturbed_moves = 0  # runs of reached moves in perturbed worlds (`perturbed_worlds`)
         self.outcomes: Counter[str] = Counter()  # status of every simulated move
@@ -136,6 +154,11 @@ class BeamExpander:
         # `plan_footsteps`) meets the first one's nodes again and must not simulate them twice.
         self._made: dict[tuple[bytes, FootAction], Transition] = {}
         self._screened_seen: set[tuple[bytes, FootAction]] = set()
+        self._simulated_here: set[tuple[bytes, FootAction]] = set()  # keys of `_made` this expander simulated
+
+    def made(self) -> MovesMade:
+        """Every move this expander simulated or carried over, with the settings that judged it."""
+        return MovesMade(self.mdp.settings, self._made)
 
     def __call__(self, states: list[PlanState]) -> list[list[Transition]]:
         """Every placement of every state: screened ones (with the MDP's lookahead) as failed
@@ -166,11 +189,57 @@ class BeamExpander:
         phase (`FootstepMDP.step_many`); results in the order of `pairs`. A pair simulated
         before is not simulated again: its transition is the one made then (the same object)."""
         keys = [(state_key(state), action) for state, action in pairs]
-        todo = [i for i, key in enumerate(keys) if key not in self._made]
+        todo = [i for i, key in enumerate(keys) if key not in self._made and not self._carry(key)]
         if todo:
             for i, t in zip(todo, self._simulate([pairs[i] for i in todo])):
                 self._made[keys[i]] = t
+                self._simulated_here.add(keys[i])
         return [self._made[key] for key in keys]
+
+    def _carry(self, key: tuple[bytes, FootAction]) -> bool:
+        """Take the move of `key` from an earlier search when it would end the same here."""
+        for earlier in self.earlier:
+            t = earlier.transitions.get(key)
+            if t is not None and carries_over(t.info["record"], earlier.settings, self.mdp.settings):
+                if t.provisional and not self.mdp.perturbed:
+                    t = settled(t)  # reached, and no perturbed world here to judge it
+                elif t.provisional and not self.defer_perturbed:
+                    t = self._confirm([t])[0]
+                self._made[key] = t
+                self.moves_carried += 1
+                return True
+        return False
+
+    def confirm(self, transitions: list[Transition]) -> list[Transition]:
+        """The final transition of each provisional one (`FootstepMDP.settle`), its move run in
+        the perturbed worlds by the executor's workers, a move judged once."""
+        return self._confirm(transitions)
+
+    def _confirm(self, transitions: list[Transition]) -> list[Transition]:
+        keys = [(state_key(t.info["deferred"].state), t.action) for t in transitions]
+        first: dict[tuple[bytes, FootAction], int] = {}  # each move to judge once, at its first index
+        for i, key in enumerate(keys):
+            if key not in first and (self._made.get(key) is None or self._made[key].provisional):
+                first[key] = i
+        todo = list(first.values())
+        if todo:
+            jobs = [ExpandJob.of(self.mdp, transitions[i].info["deferred"].state, transitions[i].action) for i in todo]
+            verdicts = self.executor.map(run_verdict_job, jobs, context=MDPCache, chunksize=1)
+            for i, verdict in zip(todo, verdicts):
+                final = self.mdp.settle(transitions[i], verdict)
+                self._made[keys[i]] = final
+                _, seconds, runs = verdict
+                self.simulated_s += seconds
+                self.perturbed_moves += runs
+                if final.failed and keys[i] in self._simulated_here:  # counted as reached when simulated
+                    self.outcomes["reached"] -= 1
+                    self.outcomes[final.info["record"].status] += 1
+        return [self._made[key] for key in keys]
+
+    def unjudged(self) -> int:
+        """Moves this expander simulated that reached and were never run in the perturbed worlds:
+        provisional still, since no search needed them (`defer_perturbed`)."""
+        return sum(self._made[key].provisional for key in self._simulated_here)
 
     def _simulate(self, pairs: list[tuple[PlanState, FootAction]]) -> list[Transition]:
         per_state: dict[int, list[int]] = {}
@@ -178,7 +247,8 @@ class BeamExpander:
             per_state.setdefault(id(state), []).append(i)
         size = self.mdp.settings.siblings_per_job
         groups = [indices[k : k + size] for indices in per_state.values() for k in range(0, len(indices), size)]
-        jobs = [ExpandJob.of(self.mdp, pairs[g[0]][0], *(pairs[i][1] for i in g)) for g in groups]
+        jobs = [ExpandJob.of(self.mdp, pairs[g[0]][0], *(pairs[i][1] for i in g), defer_perturbed=self.defer_perturbed)
+                for g in groups]
         done_before = self.moves
         progress = None if self.on_moves is None else (lambda done: self.on_moves(done_before + done))
         flat = run_expand_jobs(self.executor, jobs, progress)
@@ -227,6 +297,42 @@ class BeamExpander:
         return out
 
 
+@dataclass(frozen=True)
+class MovesMade:
+    """The transitions of one search by (state key, placement), and the settings it judged them
+    with: what a later search of `plan_footsteps` with a margin given up may take over."""
+
+    settings: PlannerSettings
+    transitions: dict[tuple[bytes, FootAction], Transition]
+
+
+def carries_over(record: StepRecord, made_with: PlannerSettings, wanted: PlannerSettings) -> bool:
+    """Whether a move judged under `made_with` would be simulated to the same end under `wanted`,
+    which differs from it at most in the two margins `plan_footsteps` gives up: the slip tolerance
+    and the perturbed worlds. The simulation is deterministic from a state, so the move is the same
+    bit for bit until a check that depends on them fires:
+    - the slip check fires on the largest drift so far, so a move whose support feet never
+      drifted past `wanted`'s tolerance, and that no slip check ended under `made_with`, runs the
+      same under `wanted`'s (a move ended `support_slip` would have run on, or ended sooner);
+    - a move that failed in the planner's world never ran in a perturbed one; one that reached
+      ran in every perturbed world of `made_with` and reached in all (status `reached`) or failed
+      in one (`perturbed_<kind>`). Without perturbed worlds the verdict of the planner's world is
+      enough only when they all reached, since one that failed hid whether the move reached the
+      goal (and the rest after it never ran); with the same worlds, their runs end the same only
+      at a tolerance no tighter, and when none of them ended on its slip check."""
+    if replace(made_with, slip_tolerance_m=wanted.slip_tolerance_m, perturbed_worlds=wanted.perturbed_worlds) != wanted:
+        return False
+    outcome = record.outcome
+    if outcome is None or record.status == "support_slip" or outcome.max_support_drift > wanted.slip_tolerance_m:
+        return False
+    if record.status.startswith("perturbed_"):
+        return (record.status != "perturbed_support_slip" and wanted.perturbed_worlds == made_with.perturbed_worlds
+                and wanted.slip_tolerance_m >= made_with.slip_tolerance_m)
+    if record.status != "reached" or wanted.perturbed_worlds == 0:
+        return True
+    return wanted.perturbed_worlds == made_with.perturbed_worlds and wanted.slip_tolerance_m >= made_with.slip_tolerance_m
+
+
 @dataclass
 class PlanResult:
     search: SearchResult
@@ -248,6 +354,12 @@ class PlanResult:
     # The slip tolerance asked for (`PlannerSettings.slip_tolerance_m`, m) when a search with it
     # found no plan and the plan was searched again with the default; None when none was.
     slip_fallback_from: float | None = None
+    # Moves a search with a margin given up took over from the searches before it instead of
+    # simulating them again (`carries_over`); not in `moves_simulated`.
+    moves_carried: int = 0
+    # Reached moves never run in the perturbed worlds, since they could not enter the beam (the
+    # beam search's deferred checks); counted `reached` in `move_outcomes`.
+    perturbed_unjudged: int = 0
 
     @property
     def skipped(self) -> int:
@@ -326,6 +438,7 @@ def plan_footsteps(
     if settings.perturbed_worlds:
         tries += [replace(t, perturbed_worlds=0) for t in tries]
     searches: list[PlanResult] = []  # every search run so far, in order
+    made: list[MovesMade] = []  # their moves, which a later search takes over where they carry
 
     def combined(last: PlanResult) -> PlanResult:
         """`last` with the counts of every search before it and the margins they gave up."""
@@ -334,6 +447,8 @@ def plan_footsteps(
         every = [*searches, last]
         return replace(last, wall_s=sum(r.wall_s for r in every), moves_simulated=sum(r.moves_simulated for r in every),
                        simulated_s=sum(r.simulated_s for r in every), perturbed_moves=sum(r.perturbed_moves for r in every),
+                       moves_carried=sum(r.moves_carried for r in every),
+                       perturbed_unjudged=sum(r.perturbed_unjudged for r in every),
                        move_outcomes=dict(sum((Counter(r.move_outcomes) for r in every), Counter())),
                        screened=dict(sum((Counter(r.screened) for r in every), Counter())),
                        perturbed_fallback_from=(settings.perturbed_worlds
@@ -343,7 +458,8 @@ def plan_footsteps(
 
     for attempt in tries:
         try:
-            result = _plan_footsteps(terrain, params, value, executor, width, attempt, greedy, on_depth, on_moves, fallback_width)
+            result = _plan_footsteps(terrain, params, value, executor, width, attempt, greedy, on_depth, on_moves, fallback_width,
+                                     made)
         except PlanInterrupted as stop:
             raise PlanInterrupted(combined(stop.result)) from None
         if result.success or attempt is tries[-1]:
@@ -352,22 +468,27 @@ def plan_footsteps(
     raise AssertionError("unreachable: the last try returns")
 
 
-def _plan_footsteps(terrain, params, value, executor, width, settings, greedy, on_depth, on_moves, fallback_width) -> PlanResult:
-    """`plan_footsteps` with the settings as given (no search again with a margin given up)."""
+def _plan_footsteps(terrain, params, value, executor, width, settings, greedy, on_depth, on_moves, fallback_width,
+                    made: list[MovesMade]) -> PlanResult:
+    """`plan_footsteps` with the settings as given (no search again with a margin given up),
+    taking over the moves of the earlier searches in `made` where they carry, and appending its
+    own to it."""
     if terrain.path is None:
         raise ValueError("the terrain must come from a file (workers load it by path)")
     executor = executor or SerialExecutor()
     mdp = FootstepMDP(terrain, params, settings)
     try:
         root = mdp.root()
-        expander = BeamExpander(mdp, executor, on_moves)
+        lazy = settings.lookahead is not None and settings.lookahead.lazy_margin is not None
+        # The beam search judges only the reached moves that can enter its beam in the perturbed
+        # worlds (its deferred checks); the lazy expansion and the greedy policy judge every one.
+        expander = BeamExpander(mdp, executor, on_moves, earlier=made, defer_perturbed=not (lazy or greedy))
 
         def score(states: list[PlanState]) -> np.ndarray:
             if not states:
                 return np.zeros(0)
             return np.asarray(value(np.stack([mdp.features(s) for s in states])), dtype=float)
 
-        lazy = settings.lookahead is not None and settings.lookahead.lazy_margin is not None
         expand = expander.lazy(value) if lazy else expander
         beam = 1 if greedy else width
 
@@ -376,7 +497,8 @@ def _plan_footsteps(terrain, params, value, executor, width, settings, greedy, o
 
         def plan_result(search: SearchResult, wall: float) -> PlanResult:
             return PlanResult(search, root, wall, expander.moves, settings, searched[-1], expander.simulated_s,
-                              dict(expander.outcomes), dict(expander.screened), tuple(searched), expander.perturbed_moves)
+                              dict(expander.outcomes), dict(expander.screened), tuple(searched), expander.perturbed_moves,
+                              moves_carried=expander.moves_carried, perturbed_unjudged=expander.unjudged())
 
         start = time.perf_counter()
         try:
@@ -385,12 +507,14 @@ def _plan_footsteps(terrain, params, value, executor, width, settings, greedy, o
                 if greedy:
                     result = greedy_search(root, expand, score, max_depth=settings.max_steps, gamma=settings.gamma, on_depth=on_depth)
                 else:
-                    result = beam_search(root, expand, score, beam, max_depth=settings.max_steps, gamma=settings.gamma, on_depth=on_depth)
+                    result = beam_search(root, expand, score, beam, max_depth=settings.max_steps, gamma=settings.gamma, on_depth=on_depth,
+                                         confirm=expander.confirm if expander.defer_perturbed else None)
                 if result.success or result.stop_reason != "exhausted":
                     break  # a plan, or one cut short by max_steps: not a dead end a wider beam avoids
         except SearchInterrupted as stop:
             raise PlanInterrupted(plan_result(stop.result, time.perf_counter() - start)) from None
         wall = time.perf_counter() - start
+        made.append(expander.made())
     finally:
         mdp.close()
     return plan_result(result, wall)

@@ -49,6 +49,18 @@ or (pruning) when it does not beat the incumbent's g. The simulated and known ch
 through the same selection as above, in generation order, so with ``margin=inf`` the lazy search
 returns exactly what the exhaustive one does. Unsimulated candidates are counted as skipped.
 
+Deferred checks (``confirm``). A child can be costly to judge in full (the planner's robust plans
+run every reached move again in perturbed worlds) while most children never matter: only the
+``width`` best open ones enter the beam. ``expand`` may then return a transition marked
+``provisional``, as it will be if the deferred check passes, and ``confirm(transitions)`` returns
+the final one: the same transition, or a failure. A depth confirms every provisional success,
+then the open children in the order the beam is chosen, ``width`` at a time less those already
+final, until the ``width`` best open children are final (pruned or not). The beam, the incumbent,
+the best partial plan and the stop reason are then exactly those of confirming every child (a
+child that stays provisional scores no higher than any kept), provided V̂ of a state does not
+depend on which other states share its batch; only the failures never confirmed are missing from
+``failures`` and the counts.
+
 Result. The best plan is the incumbent if a success was found; otherwise the best partial plan:
 the open node (the root included) with the highest score among all generated, ties to the first
 generated. A failed node is never the plan; with every move failing the plan is the empty root.
@@ -66,6 +78,7 @@ import numpy as np
 S = TypeVar("S")
 
 __all__ = [
+    "ConfirmFn",
     "DepthLog",
     "ExpandFn",
     "LazyExpansion",
@@ -90,6 +103,8 @@ class Transition(Generic[S]):
     ``terminal`` means the node must not be expanded further; it is either a success (the goal is
     reached, ``success=True``) or a failure (``success=False``, e.g. the low-level move failed).
     ``info`` carries whatever the caller wants in the plan report (reward parts, move time, ...).
+    ``provisional``: the transition as it will be if a check the caller deferred passes (module
+    docstring, "Deferred checks"); ``confirm`` settles it, into this one or a failure.
     Compared by identity (``eq=False``): states and info may hold numpy arrays.
     """
 
@@ -99,6 +114,7 @@ class Transition(Generic[S]):
     terminal: bool = False
     success: bool = False
     info: Mapping[str, Any] = field(default_factory=dict)
+    provisional: bool = False
 
     def __post_init__(self) -> None:
         if self.success and not self.terminal:
@@ -245,6 +261,7 @@ class SearchInterrupted(KeyboardInterrupt):
 
 
 ExpandFn = Callable[[list[Any]], Sequence[Sequence[Transition[Any]]]]
+ConfirmFn = Callable[[list[Transition[Any]]], Sequence[Transition[Any]]]
 ValueFn = Callable[[list[Any]], Any]
 OnDepthFn = Callable[[int, tuple[Node[Any], ...], Node[Any]], None]
 
@@ -279,6 +296,48 @@ def _expand(parents: Sequence[Node[Any]], expand: ExpandFn, value: ValueFn, gamm
         raise ValueError(f"expand() returned {len(out)} transition lists for {len(parents)} states")
     pairs = [(parent, tr) for parent, transitions in zip(parents, out) for tr in transitions]
     return _children(pairs, value, gamma)
+
+
+def _settle(parents: Sequence[Node[Any]], children: list[Node[Any]], confirm: ConfirmFn, width: int,
+            gamma: float) -> list[Node[Any]]:
+    """`children` (generation order) with every provisional child that can change the depth's
+    outcome confirmed (module docstring, "Deferred checks"): the successes, then the open children
+    in the order the beam is chosen in, until the `width` best open ones are final (those pruning
+    will drop too, so that the search stops for the same reason). A child confirmed keeps its
+    score when it stays what it was; one that fails is a failed node, scored as `_children`
+    scores it."""
+    children = list(children)
+    by_path = {p.path: p for p in parents}  # parent of a child: its path less the last action
+
+    def confirm_all(indices: list[int]) -> None:
+        finals = confirm([children[i].transitions[-1] for i in indices])
+        if len(finals) != len(indices):
+            raise ValueError(f"confirm() returned {len(finals)} transitions for {len(indices)}")
+        for i, tr in zip(indices, finals):
+            child = children[i]
+            if tr.provisional or tr.action != child.path[-1]:
+                raise ValueError("confirm() must return the final transition of each one given, in order")
+            parent = by_path[child.path[:-1]]
+            if tr.terminal == child.terminal and tr.success == child.success and float(tr.reward) == float(child.transitions[-1].reward):
+                children[i] = Node(tr.state, child.depth, child.g, child.path, parent.transitions + (tr,), child.score)
+            else:
+                if not tr.failed:
+                    raise ValueError("confirm() may only turn a provisional transition into itself or a failure")
+                g = parent.g + gamma**parent.depth * float(tr.reward)
+                children[i] = Node(tr.state, child.depth, g, child.path, parent.transitions + (tr,), g)
+
+    successes = [i for i, c in enumerate(children) if c.success and c.transitions[-1].provisional]
+    if successes:
+        confirm_all(successes)
+    open_indices = [i for i, c in enumerate(children) if not c.terminal]
+    scores = np.array([children[i].score for i in open_indices], dtype=float)
+    order = [open_indices[k] for k in np.argsort(-scores, kind="stable")]  # the beam's own order
+    while True:
+        selected = [i for i in order if not children[i].terminal][:width]
+        todo = [i for i in selected if children[i].transitions[-1].provisional]
+        if not todo:
+            return children
+        confirm_all(todo)
 
 
 def _children(pairs: Sequence[tuple[Node[Any], Transition[Any]]], value: ValueFn, gamma: float) -> list[Node[Any]]:
@@ -388,6 +447,7 @@ def beam_search(
     gamma: float,
     prune: bool = True,
     on_depth: OnDepthFn | None = None,
+    confirm: ConfirmFn | None = None,
 ) -> SearchResult[S]:
     """Beam search maximising the discounted return, V̂ as heuristic (paper IV-C; rules in the
     module docstring).
@@ -406,6 +466,8 @@ def beam_search(
         prune: drop beam nodes whose score does not beat the best success found (stopping rule).
         on_depth: progress callback ``on_depth(depth, beam, best)`` after each depth, with the new
             beam and the current best plan.
+        confirm: ``confirm(transitions)`` -> the final transition of each provisional one, same
+            order (module docstring, "Deferred checks"); None: ``expand`` returns none.
 
     Returns:
         A SearchResult; ``best.path`` is the plan.
@@ -446,6 +508,10 @@ def beam_search(
                 children, depth_known, depth_skipped = _expand_lazily(beam, expand, value, gamma, width, incumbent_g, prune)
             else:
                 children, depth_known, depth_skipped = _expand(beam, expand, value, gamma), 0, 0
+            if any(c.transitions[-1].provisional for c in children):
+                if confirm is None:
+                    raise ValueError("expand() returned provisional transitions, but the search has no confirm()")
+                children = _settle(beam, children, confirm, width, gamma)
             n_known += depth_known
             n_skipped += depth_skipped
             n_expanded += len(beam)
