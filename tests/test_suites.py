@@ -464,3 +464,18 @@ def test_a_failed_cell_names_the_commonest_failure_of_the_deepest_failed_depth()
     assert failure_kind(result) == "exhausted; at depth 3 2 of 3 failed moves: stalled"
     assert failure_kind(SimpleNamespace(search=SimpleNamespace(failures=[], stop_reason="max_depth"))) == "max_depth"
 
+
+
+@pytest.mark.slow  # the tiny suite, then its beam cell planned again
+def test_a_committed_cell_planned_again_is_the_same_plan(tiny_run, tmp_path, capsys):
+    # scripts/replan_cell.py: the cell's own inputs give its plan again, bit for bit, and it
+    # says so (exit 0) with the counts of both searches.
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("replan_cell", Path(__file__).parents[1] / "scripts" / "replan_cell.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    _, out = tiny_run
+    assert module.main(["--cell", str(cell_dir(out, "step0cm", "beam2")), "--workers", "1", "--out", str(tmp_path / "again")]) == 0
+    printed = capsys.readouterr().out
+    assert "footsteps the same, trajectory the same to the bit" in printed and "moves_simulated" in printed
