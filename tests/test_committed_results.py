@@ -152,3 +152,24 @@ def test_the_readmes_count_of_stuck_runs_is_the_committed_records(monkeypatch: p
     assert (len(hard.stuck), hard.out_of_moves) == (26, 28)
     assert sum(1 for obstacle, _, _ in hard.stuck if obstacle.startswith("step")) == 10
     assert hard.root_failures.most_common(1) == [("clearance", 684)]
+
+
+def test_the_readmes_stance_counts_are_the_committed_records():
+    """README "What the controller withstands, plainly": scripts/stance_lengths.py on the committed
+    robustness runs (records only): at `hard` the longest stance went more than 1 cm past the
+    plan's in 25 of the 28 runs out of moves and in 8 of the 31 climbs; at `mild` on seeds 11-20
+    in all 7 runs out of moves and none of the 71 climbs."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("stance_lengths", ROOT / "scripts" / "stance_lengths.py")
+    stance_lengths = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(stance_lengths)
+
+    def past_1cm(results: str, level: str) -> dict[str, tuple[int, int]]:
+        excess = stance_lengths.stance_excess(ROOT / "results" / results, level)
+        return {name: (sum(e > 0.01 for e in values), len(values)) for name, values in excess.items()}
+
+    hard = past_1cm("robustness", "hard")
+    assert hard["out of moves"] == (25, 28) and hard["climbed"] == (8, 31)
+    later = past_1cm("robustness_seeds11_20", "mild")
+    assert later["out of moves"] == (7, 7) and later["climbed"] == (0, 71)
