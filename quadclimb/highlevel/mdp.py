@@ -353,7 +353,7 @@ class FootstepMDP:
             if defer_perturbed:
                 deferred = DeferredVerdict(state, action, after, outcome)
             else:
-                kind, perturbed_s, perturbed_moves = self._perturbed_failure(state, action)
+                kind, perturbed_s, perturbed_moves = self.perturbed_verdict(state, action)
                 if kind is not None:
                     return self._failed_in_perturbed_world(DeferredVerdict(state, action, after, outcome), kind,
                                                            outcome.duration + perturbed_s, perturbed_moves)
@@ -386,11 +386,6 @@ class FootstepMDP:
         return Transition(action=deferred.action, reward=float(sum(parts.values())), state=deferred.after, terminal=True,
                           success=False, info={"record": record})
 
-    def perturbed_verdict(self, state: PlanState, action: FootAction) -> tuple[str | None, float, int]:
-        """The perturbed worlds' verdict on a move from `state`: (the kind it failed of in the
-        first world it failed in, or None; s simulated; runs made)."""
-        return self._perturbed_failure(state, action)
-
     def settle(self, provisional: Transition, verdict: tuple[str | None, float, int]) -> Transition:
         """The transition a provisional one (`step(..., defer_perturbed=True)`) is, given its
         move's `perturbed_verdict`: the same one, with the perturbed runs counted, when it reached in
@@ -402,11 +397,11 @@ class FootstepMDP:
             return self._failed_in_perturbed_world(provisional.info["deferred"], kind, simulated_s, moves)
         return settled(provisional, seconds, moves)
 
-    def _perturbed_failure(self, state: PlanState, action: FootAction) -> tuple[str | None, float, int]:
-        """The move of `action` from `state` in each perturbed world in turn, until one fails:
-        (that failure's kind or None, s simulated, moves run). The servo noise of a run comes
-        from a stream fixed by (world, state, placement), so a move's verdict does not depend on
-        which worker or in what order it is judged."""
+    def perturbed_verdict(self, state: PlanState, action: FootAction) -> tuple[str | None, float, int]:
+        """The perturbed worlds' verdict on the move of `action` from `state`, run in each
+        perturbed world in turn until one fails: (that failure's kind or None, s simulated, moves
+        run). The servo noise of a run comes from a stream fixed by (world, state, placement), so a
+        move's verdict does not depend on which worker or in what order it is judged."""
         key = int.from_bytes(hashlib.blake2b(state_key(state), digest_size=8).digest(), "little")
         target = np.array(action.target)
         seconds = 0.0

@@ -204,7 +204,7 @@ class BeamExpander:
                 if t.provisional and not self.mdp.perturbed:
                     t = settled(t)  # reached, and no perturbed world here to judge it
                 elif t.provisional and not self.defer_perturbed:
-                    t = self._confirm([t])[0]
+                    t = self.confirm([t])[0]
                 self._made[key] = t
                 self.moves_carried += 1
                 return True
@@ -213,9 +213,6 @@ class BeamExpander:
     def confirm(self, transitions: list[Transition]) -> list[Transition]:
         """The final transition of each provisional one (`FootstepMDP.settle`), its move run in
         the perturbed worlds by the executor's workers, a move judged once."""
-        return self._confirm(transitions)
-
-    def _confirm(self, transitions: list[Transition]) -> list[Transition]:
         keys = [(state_key(t.info["deferred"].state), t.action) for t in transitions]
         first: dict[tuple[bytes, FootAction], int] = {}  # each move to judge once, at its first index
         for i, key in enumerate(keys):
