@@ -620,6 +620,11 @@ def execute_command(
                      help="What the controller works from every control step: the leg odometry, its frame pulled toward the "
                      "sensors' readings, or each reading as it comes (at none the true state: a simulator check)."),
     ] = Estimator(ExecuteSettings.estimator),
+    replan_stance_slack: Annotated[
+        Optional[float],
+        typer.Option(help="m: a replan may stretch the stance (foremost foot ahead of rearmost) at most this far past the "
+                     "nominal plan's longest (default: no limit).", min=0.0),
+    ] = ExecuteSettings.replan_stance_slack_m,
     clearance: ClearanceOption = None,
     edge_clearance: EdgeClearanceOption = None,
     perturbed_worlds: PerturbedWorldsOption = None,
@@ -647,7 +652,7 @@ def execute_command(
     the planner's default 10 mm of support slip."""
     settings = ExecuteSettings(plan_width=beam_width, replan_width=replan_width, replan_horizon=replan_horizon,
                                replan_fallback_width=replan_fallback_width or None, replay_targets=replay_targets,
-                               estimator=estimator.value)
+                               estimator=estimator.value, replan_stance_slack_m=replan_stance_slack)
     with interruptible("no execution record written (the run had not started)"), bad_input_exits():
         with progress_bars(quiet) as bars, _executor(ctx, workers, backend, ray_address) as executor:
             steps = bars.add("footsteps", total=settings.max_moves)

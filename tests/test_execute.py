@@ -9,6 +9,7 @@ and interrupts.
 from __future__ import annotations
 
 import json
+import shutil
 from dataclasses import replace
 from pathlib import Path
 
@@ -280,6 +281,18 @@ def test_a_bad_noise_file_is_one_line_and_exit_2(course, tmp_path: Path):
     slip = runner.invoke(app, ["execute", "--obstacle", str(course["terrain"].path), "--noise", "mild", "--seed", "0",
                                "--workers", "1", "--plan", str(course["plan_json"]), "--slip-tolerance", "0.006", "-o", str(tmp_path / "run")])
     assert slip.exit_code == 2 and "--slip-tolerance" in slip.stderr and not (tmp_path / "run").exists()
+    # A stance limit is a screen: a plan made without the screens (--no-screen) has none to hold it.
+    unscreened = tmp_path / "unscreened"
+    shutil.copytree(course["plan_json"].parent, unscreened)
+    document = json.loads((unscreened / "plan.json").read_text())
+    document["settings"]["lookahead"] = None
+    (unscreened / "plan.json").write_text(json.dumps(document))
+    stance = runner.invoke(app, ["execute", "--obstacle", str(course["terrain"].path), "--noise", "mild", "--seed", "0",
+                                 "--workers", "1", "--plan", str(unscreened / "plan.json"), "--replan-stance-slack", "0.01",
+                                 "-o", str(tmp_path / "run")])
+    assert stance.exit_code == 2, stance.output
+    (line,) = stance.stderr.splitlines()
+    assert "--replan-stance-slack" in line and "screens" in line and not (tmp_path / "run").exists()
 
 
 def test_replans_search_with_the_settings_of_the_plan_followed(course):
@@ -297,6 +310,51 @@ def test_replans_take_the_loops_perturbed_worlds_and_slip_tolerance_where_it_giv
     assert kept == robust
     loosened = ex.replan_planner_settings(robust, ex.ExecuteSettings(replan_perturbed_worlds=0, replan_slip_tolerance_m=0.010))
     assert loosened == replace(robust, perturbed_worlds=0, slip_tolerance_m=0.010)  # the clearance stays the plan's
+
+
+def test_replans_hold_the_stance_to_the_nominal_plans_longest_plus_the_slack(course, tmp_path: Path):
+    """`replan_stance_slack_m`: adopting the nominal plan sets the replans' `long_stance` limit
+    from the plan's own start and predicted feet; a replan then screens out the placements that
+    stretch the stance past it (here, with the limit at the start's own stance, every placement
+    of the first foot in the crawl, the left front, that steps forward), and the record says so."""
+    from quadclimb.highlevel.lookahead import stance_length
+
+    plan = load_plan(course["plan_json"])
+    steps = ex.nominal_steps_of_plan(plan)
+    limits, first_failures = {}, {}
+    for slack in (None, 0.01, 0.0):
+        run = ex.ClosedLoopRun(course["terrain"], course["params"], course["value"], load_noise_level("none"), 0,
+                               course["settings"], replace(SMALL, replan_stance_slack_m=slack), SerialExecutor(),
+                               tmp_path / str(slack), provenance(command="test"))
+        try:
+            # With no slack, a plan that predicts no feet (a plan file without orientations): the
+            # limit is the start's own stance.
+            run.adopt(steps if slack != 0.0 else [replace(steps[0], feet=None)], plan.planned_success)
+            start = stance_length(run.mdp.root().feet)
+            limits[slack] = (run.stance_limit_m, run.mdp.lookahead.max_stance_m, run.payload()["stance_limit_m"])
+            if slack is not None:
+                longest = max([start] + [stance_length(s.feet) for s in steps]) if slack else start
+                assert run.stance_limit_m == pytest.approx(longest + slack)
+            assert run.replan("plan_exhausted", run.estimate_now())
+            first_failures[slack] = run.pending_replan.root_failures
+            if slack is not None:  # what the replan chose keeps to the limit (its feet land within mm of their targets)
+                assert all(stance_length(step.feet) <= run.stance_limit_m + 0.005 for step in run.queue)
+        finally:
+            run.close()
+    assert limits[None] == (None, None, None)
+    assert limits[0.01][0] == limits[0.01][1] == limits[0.01][2] > limits[0.0][0]
+    assert "long_stance" not in first_failures[None] and "long_stance" not in first_failures[0.01]
+    forward = sum(1 for dx in course["settings"].stride_dx if dx > 0)
+    assert first_failures[0.0].get("long_stance") == forward > 0
+
+
+def test_a_stance_limit_needs_the_planners_screens(course, tmp_path: Path):
+    with pytest.raises(ValueError, match="replan_stance_slack_m"):
+        ex.ClosedLoopRun(course["terrain"], course["params"], course["value"], load_noise_level("none"), 0,
+                         replace(course["settings"], lookahead=None), replace(SMALL, replan_stance_slack_m=0.01),
+                         SerialExecutor(), tmp_path / "run", provenance(command="test"))
+    with pytest.raises(ValueError, match="replan_stance_slack_m"):
+        replace(SMALL, replan_stance_slack_m=-0.01)
 
 
 def test_an_identity_observation_leaves_a_move_as_it_was(course):

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from quadclimb.config import load_terrain, resolve_obstacle
-from quadclimb.highlevel.lookahead import Lookahead, LookaheadSettings
+from quadclimb.highlevel.lookahead import Lookahead, LookaheadSettings, stance_length
 from quadclimb.highlevel.mdp import FootstepMDP, PlannerSettings
 from quadclimb.kinematics import get_kinematics, support_margin
 from quadclimb.lowlevel.move import EarlyEnds, FootMove, MoveLimits, move_foot
@@ -63,6 +63,36 @@ def test_on_edge_fires_at_the_rim_of_a_step_only(step4):
     before = np.array([0.08, feet[0, 1], R])
     on_top = np.array([0.12, feet[0, 1], 0.04 + R])
     assert list(step4.on_edge(np.array([rim, before, on_top]))) == [True, False, False]
+
+
+def test_stance_length_is_measured_along_the_direction_of_travel():
+    feet = np.array([[0.10, 0.05, 0.0], [0.12, -0.05, 0.0], [-0.10, 0.05, 0.0], [-0.08, -0.05, 0.0]])
+    assert stance_length(feet) == pytest.approx(0.22)
+    # Heading along +y: the stance is the feet's spread in y.
+    assert stance_length(feet, np.pi / 2) == pytest.approx(0.10)
+
+
+def test_long_stance_fires_only_with_a_limit_and_only_on_a_stretch():
+    look = Lookahead(KIN, Terrain.from_config(load_terrain(resolve_obstacle("flat"))))
+    omega, feet = standing()
+    now = stance_length(feet)
+    ahead = feet[0] + (0.03, 0.0, 0.0)  # the left front stretches the stance by 3 cm
+    short = feet[0] + (-0.02, 0.0, 0.0)  # and here shortens it
+    targets = np.array([ahead, short])
+    assert look.screen(omega, feet, 0, targets) == [None, None]  # no limit: the planner's own searches
+    look.max_stance_m = now + 0.02
+    assert look.screen(omega, feet, 0, targets) == ["long_stance", None]
+    look.max_stance_m = now + 0.04
+    assert look.screen(omega, feet, 0, targets) == [None, None]
+    # A stance already past the limit: a rear foot stepping up passes, a foot that keeps the
+    # stance's length passes, the front foot that stretches it further does not.
+    look.max_stance_m = now - 0.05
+    rear_up = feet[2] + (0.03, 0.0, 0.0)
+    assert look.screen(omega, feet, 2, rear_up[None]) == [None]
+    assert look.screen(omega, feet, 0, feet[0][None]) == [None]
+    assert look.screen(omega, feet, 0, ahead[None]) == ["long_stance"]
+    # An earlier screen's kind wins (SCREEN_KINDS order).
+    assert look.screen(omega, feet, 0, (feet[0] + (0.20, 0.0, 0.0))[None]) == ["unreachable"]
 
 
 def test_prediction_puts_the_foot_at_its_target_and_keeps_the_others(step4):

@@ -65,6 +65,7 @@ from quadclimb.artifacts import (
 from quadclimb.config import TerrainConfig, load_terrain, resolve_obstacle
 from quadclimb.highlevel.commands import planner_settings as command_planner_settings
 from quadclimb.highlevel.features import FEATURE_NAMES
+from quadclimb.highlevel.lookahead import stance_length
 from quadclimb.highlevel.mdp import FootAction, FootstepMDP, PlannerSettings, PlanState, failure_kinds
 from quadclimb.highlevel.plan_io import (
     LoadedPlan,
@@ -141,6 +142,17 @@ class ExecuteSettings:
             from wherever the noise left the robot and find fewer moves under it. Measured at
             `hard` on the 6 mm plans of the -20 deg and irregular 2/4 steps: with the plan's 6 mm
             0 of 16 climbed (14 out of moves), with 10 mm 3 of 16 (session 20).
+        replan_stance_slack_m: how much longer than the longest stance of the nominal plan
+            (`lookahead.stance_length`: foremost foot ahead of rearmost along the direction of
+            travel, over the plan's start and every footstep it predicts) a replan may stretch
+            the robot's stance (the `long_stance` screen; None: no limit). A run that ran out of
+            moves had mostly got there by stretching: replans from a noisy state chose front-foot
+            placements far ahead, until the rear foot could not catch up (no placement of it
+            succeeds) and the run shuffled on the spot. In the robustness suite's closed-loop
+            records the longest stance of 25 of the 28 runs at `hard` that ran out of moves went
+            more than 1 cm past their plan's longest, of 8 of its 31 climbs (session 25). An
+            ad-hoc trial with 1 cm rescued 2 of 6 stuck `hard` runs and kept 4 of 4 climbs at
+            risk (docs/execution_format.md, "Session 25").
         replan_horizon: footsteps a replan searches ahead (its `max_depth`); 4 is one crawl
             cycle. A replan that does not reach the goal within it is followed to its end and
             replanned again (`plan_exhausted`).
@@ -256,6 +268,7 @@ class ExecuteSettings:
     replan_fallback_width: int | None = 10
     replan_perturbed_worlds: int | None = 0
     replan_slip_tolerance_m: float | None = 0.010
+    replan_stance_slack_m: float | None = None
     # What a record written before a field existed ran with (`from_record`).
     BEFORE_FIELDS_EXISTED: ClassVar[dict[str, Any]] = {"frame_gain": 0.0, "other_feet_when_stuck": False,
                                                        "replan_fallback_width": None, "replan_slip_tolerance_m": None,
@@ -294,6 +307,8 @@ class ExecuteSettings:
             raise ValueError(f"replan_perturbed_worlds must be >= 0 or None, got {self.replan_perturbed_worlds!r}")
         if self.replan_slip_tolerance_m is not None and not self.replan_slip_tolerance_m > 0.0:
             raise ValueError(f"replan_slip_tolerance_m must be > 0 or None, got {self.replan_slip_tolerance_m!r}")
+        if self.replan_stance_slack_m is not None and not self.replan_stance_slack_m >= 0.0:
+            raise ValueError(f"replan_stance_slack_m must be >= 0 or None, got {self.replan_stance_slack_m!r}")
         if self.replan_fallback_width is not None and int(self.replan_fallback_width) < 0:
             raise ValueError(f"replan_fallback_width must be >= 0 or None, got {self.replan_fallback_width!r}")
         if not 0.0 <= self.absolute_weight <= 1.0:
@@ -599,6 +614,8 @@ class ClosedLoopRun:
         prov: dict[str, Any],
         gif: Path | None = None,
     ):
+        if settings.replan_stance_slack_m is not None and planner_settings.lookahead is None:
+            raise ValueError("replan_stance_slack_m needs the planner's screens (the plan's settings have lookahead: null)")
         self.cfg, self.params, self.value, self.level = terrain, params, value, level
         self.settings, self.planner_settings, self.executor = settings, planner_settings, executor
         self.out_dir, self.prov, self.gif = Path(out_dir), prov, gif
@@ -622,6 +639,7 @@ class ClosedLoopRun:
         # and the controller's model of the terrain is this world's (the file's boxes).
         self.replan_settings = replan_planner_settings(planner_settings, settings)
         self.mdp = FootstepMDP(terrain, params, self.replan_settings)
+        self.stance_limit_m: float | None = None  # the replans' `long_stance` limit, once a plan is adopted
         height_error = level.max_height_offset_m
         self.touchdown_depth = height_error if settings.touchdown_depth_m is None else settings.touchdown_depth_m
         slack = 2.0 * height_error if settings.touchdown_slack_m is None else settings.touchdown_slack_m
@@ -664,11 +682,26 @@ class ClosedLoopRun:
     # -- the plan being followed --------------------------------------------------------------
     def adopt(self, steps: list[PlannedStep], reaches_goal: bool) -> None:
         self.queue, self.queue_reaches_goal = list(steps), reaches_goal
+        if steps and steps[0].source == "plan":
+            self.limit_stance(steps)
         if self.gif is not None:  # the footholds of the plan now followed, for the reader of the GIF
             for body in self.markers:
                 remove_marker(self.world.client, body)
             colour = (0.1, 0.75, 0.2, 1.0) if steps and steps[0].source == "plan" else (0.95, 0.45, 0.05, 1.0)
             self.markers = [add_marker(self.world.client, np.array(s.action.target), rgba=colour) for s in steps]
+
+    def limit_stance(self, steps: list[PlannedStep]) -> None:
+        """Hold the replans to the nominal plan's longest stance plus `replan_stance_slack_m`:
+        over the plan's own start (the planner's world at rest) and the feet it predicts after
+        each footstep (a plan file without orientations predicts none: its start alone)."""
+        slack = self.settings.replan_stance_slack_m
+        if slack is None:
+            return
+        heading = self.mdp.heading
+        longest = max([stance_length(self.mdp.root().feet, heading)]
+                      + [stance_length(s.feet, heading) for s in steps if s.feet is not None])
+        self.stance_limit_m = longest + float(slack)
+        self.mdp.lookahead.max_stance_m = self.stance_limit_m
 
     def plan_nominal(self, on_depth=None) -> None:
         """The nominal plan from the start, in the planner's world, as `quadclimb plan` makes it;
@@ -983,6 +1016,7 @@ class ClosedLoopRun:
             "noise": {"level": self.level.name, "path": display_path(self.level.path) if self.level.path else None,
                       "seed": self.noise.seed, "draws": self.noise.to_dict()},
             "nominal_plan": self.nominal_plan,
+            "stance_limit_m": self.stance_limit_m,
             "robot_terrain": {"boxes": [b.to_dict() for b in self.robot_terrain.boxes]},
             "success": self.outcome["success"],
             "failure_kind": self.outcome["failure_kind"],
@@ -1265,6 +1299,9 @@ def run_execute(
         plan = load_plan(plan_json)
         check_terrain(plan, path)
         planner = plan_settings(plan, fit.gamma)
+        if settings.replan_stance_slack_m is not None and planner.lookahead is None:
+            raise ConfigError("<command line>", "--replan-stance-slack",
+                              "no value with a plan made without the planner's screens (its replans have none)")
     configs: dict[str, Any] = {"obstacle": path, "params": params_path, "value": value_path}
     if level.path is not None:
         configs["noise"] = level.path

@@ -13,7 +13,10 @@ Two uses, both from kinematics and the terrain alone (microseconds per placement
     would sit `min_support_inradius` inside it once the foot lifts (its inradius is the best
     support margin the controller could reach);
   - ``on_edge``: the terrain height changes by more than `edge_height` within `edge_clearance` of
-    the target's xy: the foot would land on a rim, half on a face.
+    the target's xy: the foot would land on a rim, half on a face;
+  - ``long_stance`` (only with `Lookahead.max_stance_m`, which the closed loop's replans set from
+    the plan they replace, `ExecuteSettings.replan_stance_slack_m`): the placement would stretch
+    the stance (`stance_length`) past that limit, and further than it already is.
 - **Prediction**: the state a placement would reach if the move succeeds, for ranking placements
   before simulating them (the opt-in lazy expansion, `LookaheadSettings.lazy_margin`): the moved foot at its target, the other
   three where they are; the CG moved as the controller moves it, by the least shift that puts it
@@ -38,7 +41,14 @@ import numpy as np
 from quadclimb.kinematics import Kinematics, body_frame_feet
 from quadclimb.terrain import Terrain
 
-SCREEN_KINDS = ("unreachable", "unstable_support", "on_edge")
+SCREEN_KINDS = ("unreachable", "unstable_support", "on_edge", "long_stance")
+
+
+def stance_length(feet: np.ndarray, heading: float = 0.0) -> float:
+    """m: how far the foremost foot (4, 2+) is ahead of the rearmost along the direction of
+    travel `heading` (rad from +x)."""
+    along = np.asarray(feet, dtype=float)[:, :2] @ np.array([np.cos(heading), np.sin(heading)])
+    return float(along.max() - along.min())
 
 
 @dataclass(frozen=True)
@@ -111,10 +121,14 @@ _RING = np.column_stack([np.cos(np.linspace(0, 2 * np.pi, 8, endpoint=False)), n
 class Lookahead:
     """Screens and predictions on one terrain for one robot."""
 
-    def __init__(self, kin: Kinematics, terrain: Terrain, settings: LookaheadSettings = LookaheadSettings(), cg_margin: float = 0.02):
+    def __init__(self, kin: Kinematics, terrain: Terrain, settings: LookaheadSettings = LookaheadSettings(), cg_margin: float = 0.02,
+                 heading: float = 0.0):
         """`cg_margin`: m, the support margin the controller's CG potential brings the CG to
-        (its rho8)."""
-        self.kin, self.terrain, self.settings, self.cg_margin = kin, terrain, settings, cg_margin
+        (its rho8); `heading`: rad, the direction of travel (the stance screen's axis)."""
+        self.kin, self.terrain, self.settings, self.cg_margin, self.heading = kin, terrain, settings, cg_margin, heading
+        # m: the `long_stance` screen's limit; None (the planner's own searches) screens nothing.
+        # Not a setting: the closed loop derives it from the plan it follows (`ClosedLoopRun`).
+        self.max_stance_m: float | None = None
         ik = kin._ik  # the leg's planar link lengths, for the reach test
         self._reach = None if ik is None else (np.abs(ik["L1"] - ik["L2"]), ik["L1"] + ik["L2"], ik["L0"])
 
@@ -128,6 +142,7 @@ class Lookahead:
         support = [f for f in range(4) if f != foot]
         thin = _inradius(feet[support, :2]) < self.settings.min_support_inradius
         edges = self.on_edge(targets)
+        too_long = self.stretches_stance(feet, foot, targets)
         for k in range(len(targets)):
             if unreachable[k]:
                 kinds[k] = "unreachable"
@@ -135,7 +150,22 @@ class Lookahead:
                 kinds[k] = "unstable_support"
             elif edges[k]:
                 kinds[k] = "on_edge"
+            elif too_long[k]:
+                kinds[k] = "long_stance"
         return kinds
+
+    def stretches_stance(self, feet: np.ndarray, foot: int, targets: np.ndarray) -> np.ndarray:
+        """(n,) bool: with `foot` at the target the stance would be longer than `max_stance_m`
+        and than it is now (a stance already past the limit may still shorten or keep its
+        length: the foot that has to catch up is the one the screen must let through)."""
+        limit = self.max_stance_m
+        if limit is None:
+            return np.zeros(len(targets), dtype=bool)
+        before = stance_length(feet, self.heading)
+        moved = np.repeat(np.asarray(feet, dtype=float)[None, :, :2], len(targets), axis=0)
+        moved[:, foot] = np.asarray(targets, dtype=float)[:, :2]
+        after = np.array([stance_length(m, self.heading) for m in moved])
+        return (after > limit) & (after > before + 1e-9)
 
     def unreachable(self, omega: np.ndarray, foot: int, targets: np.ndarray) -> np.ndarray:
         """(n,) bool: the target's distance from the leg's hip-pitch axis, in the body pose of

@@ -201,9 +201,10 @@ class FootstepMDP:
         self.limits = limits
         self.world = World(terrain)
         self.kin = get_kinematics(self.world.robot)
-        self.lookahead = None if settings.lookahead is None else Lookahead(self.kin, self.world.terrain, settings.lookahead, params.rho8)
-        self.stance = nominal_stance(self.world.robot)
         self.heading = math.radians(terrain.start_yaw_deg)  # rad, the direction of travel
+        self.lookahead = None if settings.lookahead is None else Lookahead(self.kin, self.world.terrain, settings.lookahead,
+                                                                           params.rho8, self.heading)
+        self.stance = nominal_stance(self.world.robot)
         self._rng = np.random.default_rng(0)  # noise-free moves never draw from it
         self._servo_noise_std = 0.0  # rad; the planner's world has none (`set_servo_noise`)
         # The perturbed copies every reached move is run in again (`PlannerSettings.perturbed_worlds`).
