@@ -623,7 +623,7 @@ def execute_command(
     replan_stance_slack: Annotated[
         Optional[float],
         typer.Option(help="m: a replan may stretch the stance (foremost foot ahead of rearmost) at most this far past the "
-                     "nominal plan's longest (default: no limit).", min=0.0),
+                     "nominal plan's longest (1 m is in effect no limit; none with a --plan made without the screens).", min=0.0),
     ] = ExecuteSettings.replan_stance_slack_m,
     clearance: ClearanceOption = None,
     edge_clearance: EdgeClearanceOption = None,

@@ -9,7 +9,6 @@ and interrupts.
 from __future__ import annotations
 
 import json
-import shutil
 from dataclasses import replace
 from pathlib import Path
 
@@ -281,18 +280,6 @@ def test_a_bad_noise_file_is_one_line_and_exit_2(course, tmp_path: Path):
     slip = runner.invoke(app, ["execute", "--obstacle", str(course["terrain"].path), "--noise", "mild", "--seed", "0",
                                "--workers", "1", "--plan", str(course["plan_json"]), "--slip-tolerance", "0.006", "-o", str(tmp_path / "run")])
     assert slip.exit_code == 2 and "--slip-tolerance" in slip.stderr and not (tmp_path / "run").exists()
-    # A stance limit is a screen: a plan made without the screens (--no-screen) has none to hold it.
-    unscreened = tmp_path / "unscreened"
-    shutil.copytree(course["plan_json"].parent, unscreened)
-    document = json.loads((unscreened / "plan.json").read_text())
-    document["settings"]["lookahead"] = None
-    (unscreened / "plan.json").write_text(json.dumps(document))
-    stance = runner.invoke(app, ["execute", "--obstacle", str(course["terrain"].path), "--noise", "mild", "--seed", "0",
-                                 "--workers", "1", "--plan", str(unscreened / "plan.json"), "--replan-stance-slack", "0.01",
-                                 "-o", str(tmp_path / "run")])
-    assert stance.exit_code == 2, stance.output
-    (line,) = stance.stderr.splitlines()
-    assert "--replan-stance-slack" in line and "screens" in line and not (tmp_path / "run").exists()
 
 
 def test_replans_search_with_the_settings_of_the_plan_followed(course):
@@ -348,11 +335,18 @@ def test_replans_hold_the_stance_to_the_nominal_plans_longest_plus_the_slack(cou
     assert first_failures[0.0].get("long_stance") == forward > 0
 
 
-def test_a_stance_limit_needs_the_planners_screens(course, tmp_path: Path):
-    with pytest.raises(ValueError, match="replan_stance_slack_m"):
-        ex.ClosedLoopRun(course["terrain"], course["params"], course["value"], load_noise_level("none"), 0,
-                         replace(course["settings"], lookahead=None), replace(SMALL, replan_stance_slack_m=0.01),
-                         SerialExecutor(), tmp_path / "run", provenance(command="test"))
+def test_replans_without_the_screens_have_no_stance_limit(course, tmp_path: Path):
+    """A plan made without the screens (`--no-screen`) is replanned without them: the stance limit,
+    a screen, is not applied, and the record says so (null)."""
+    run = ex.ClosedLoopRun(course["terrain"], course["params"], course["value"], load_noise_level("none"), 0,
+                           replace(course["settings"], lookahead=None), SMALL, SerialExecutor(), tmp_path / "run",
+                           provenance(command="test"))
+    try:
+        run.adopt(ex.nominal_steps_of_plan(load_plan(course["plan_json"])), True)
+        assert SMALL.replan_stance_slack_m is not None and run.mdp.lookahead is None
+        assert run.stance_limit_m is None and run.payload()["stance_limit_m"] is None
+    finally:
+        run.close()
     with pytest.raises(ValueError, match="replan_stance_slack_m"):
         replace(SMALL, replan_stance_slack_m=-0.01)
 

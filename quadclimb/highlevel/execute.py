@@ -145,14 +145,17 @@ class ExecuteSettings:
         replan_stance_slack_m: how much longer than the longest stance of the nominal plan
             (`lookahead.stance_length`: foremost foot ahead of rearmost along the direction of
             travel, over the plan's start and every footstep it predicts) a replan may stretch
-            the robot's stance (the `long_stance` screen; None: no limit). A run that ran out of
-            moves had mostly got there by stretching: replans from a noisy state chose front-foot
-            placements far ahead, until the rear foot could not catch up (no placement of it
-            succeeds) and the run shuffled on the spot. In the robustness suite's closed-loop
-            records the longest stance of 25 of the 28 runs at `hard` that ran out of moves went
-            more than 1 cm past their plan's longest, of 8 of its 31 climbs (session 25). An
-            ad-hoc trial with 1 cm rescued 2 of 6 stuck `hard` runs and kept 4 of 4 climbs at
-            risk (docs/execution_format.md, "Session 25").
+            the robot's stance (the `long_stance` screen; None: no limit; none either when the
+            replans search without the screens, following a plan made with them off). Without it, a run that
+            ran out of moves had mostly got there by stretching: replans from a noisy state chose
+            front-foot placements far ahead while the rear foot could not follow, and the run
+            shuffled on the spot: the longest stance of 25 of the robustness suite's 28 runs at
+            `hard` that ran out of moves went more than 1 cm past their plan's longest, of 8 of
+            its 31 climbs (session 25). Measured with 1 cm against none on the suite's robust
+            plans and worlds (session 26, all 240 closed-loop runs, docs/execution_format.md):
+            `hard` seeds 1-10 climbed 37 of 80 against 31 (10 won, 4 lost), `mild` seeds 1-10 78
+            against 76 (3 won, 1 lost), `mild` seeds 11-20 71 against 71 (1 won, 1 lost); 5 of the
+            22 `hard` runs out of moves stretched past their plan's longest by more than 1 cm.
         replan_horizon: footsteps a replan searches ahead (its `max_depth`); 4 is one crawl
             cycle. A replan that does not reach the goal within it is followed to its end and
             replanned again (`plan_exhausted`).
@@ -268,14 +271,14 @@ class ExecuteSettings:
     replan_fallback_width: int | None = 10
     replan_perturbed_worlds: int | None = 0
     replan_slip_tolerance_m: float | None = 0.010
-    replan_stance_slack_m: float | None = None
+    replan_stance_slack_m: float | None = 0.010
     # What a record written before a field existed ran with (`from_record`).
     BEFORE_FIELDS_EXISTED: ClassVar[dict[str, Any]] = {"frame_gain": 0.0, "other_feet_when_stuck": False,
                                                        "replan_fallback_width": None, "replan_slip_tolerance_m": None,
                                                        # the odometry at every level but `none` (the
                                                        # readings there); the suites run mild and hard
                                                        "estimator": "odometry", "touchdown_guard": False,
-                                                       "progress_window": None}
+                                                       "progress_window": None, "replan_stance_slack_m": None}
     settle_control_steps: int = 1
     slip_tolerance_m: float = 0.030
     max_moves: int = 40
@@ -614,8 +617,6 @@ class ClosedLoopRun:
         prov: dict[str, Any],
         gif: Path | None = None,
     ):
-        if settings.replan_stance_slack_m is not None and planner_settings.lookahead is None:
-            raise ValueError("replan_stance_slack_m needs the planner's screens (the plan's settings have lookahead: null)")
         self.cfg, self.params, self.value, self.level = terrain, params, value, level
         self.settings, self.planner_settings, self.executor = settings, planner_settings, executor
         self.out_dir, self.prov, self.gif = Path(out_dir), prov, gif
@@ -693,9 +694,10 @@ class ClosedLoopRun:
     def limit_stance(self, steps: list[PlannedStep]) -> None:
         """Hold the replans to the nominal plan's longest stance plus `replan_stance_slack_m`:
         over the plan's own start (the planner's world at rest) and the feet it predicts after
-        each footstep (a plan file without orientations predicts none: its start alone)."""
+        each footstep (a plan file without orientations predicts none: its start alone). None
+        when the replans search without the screens (a plan made with `--no-screen`)."""
         slack = self.settings.replan_stance_slack_m
-        if slack is None:
+        if slack is None or self.mdp.lookahead is None:
             return
         heading = self.mdp.heading
         longest = max([stance_length(self.mdp.root().feet, heading)]
@@ -1299,9 +1301,6 @@ def run_execute(
         plan = load_plan(plan_json)
         check_terrain(plan, path)
         planner = plan_settings(plan, fit.gamma)
-        if settings.replan_stance_slack_m is not None and planner.lookahead is None:
-            raise ConfigError("<command line>", "--replan-stance-slack",
-                              "no value with a plan made without the planner's screens (its replans have none)")
     configs: dict[str, Any] = {"obstacle": path, "params": params_path, "value": value_path}
     if level.path is not None:
         configs["noise"] = level.path
