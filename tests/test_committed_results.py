@@ -138,8 +138,9 @@ def test_value_fit_is_reproduced_from_the_labels():
 
 def test_the_readmes_count_of_stuck_runs_is_the_committed_records(monkeypatch: pytest.MonkeyPatch):
     """README "What the controller withstands, plainly": scripts/stuck_runs.py on the committed robustness
-    runs (records only, nothing simulated; session 23's suite, all 320 runs)
-    finds the runs out of moves stuck behind a foot: all 3 at `mild`, 26 of the 28 at `hard`."""
+    runs (records only, nothing simulated; session 26's closed-loop runs, with the replans'
+    stance limit) finds the runs out of moves stuck behind a foot: the 1 at `mild`, 20 of the 22
+    at `hard`."""
     import importlib.util
     import sys
 
@@ -148,17 +149,18 @@ def test_the_readmes_count_of_stuck_runs_is_the_committed_records(monkeypatch: p
     monkeypatch.setitem(sys.modules, "stuck_runs", stuck_runs)  # its dataclass looks its module up there
     spec.loader.exec_module(stuck_runs)
     mild, hard = (stuck_runs.count_stuck(ROOT / "results" / "robustness", level) for level in ("mild", "hard"))
-    assert (len(mild.stuck), mild.out_of_moves) == (3, 3)
-    assert (len(hard.stuck), hard.out_of_moves) == (26, 28)
-    assert sum(1 for obstacle, _, _ in hard.stuck if obstacle.startswith("step")) == 10
-    assert hard.root_failures.most_common(1) == [("clearance", 684)]
+    assert (len(mild.stuck), mild.out_of_moves) == (1, 1)
+    assert (len(hard.stuck), hard.out_of_moves) == (20, 22)
+    assert sum(1 for obstacle, _, _ in hard.stuck if obstacle.startswith("step")) == 6
+    assert hard.root_failures.most_common(1) == [("on_edge", 588)]
 
 
 def test_the_readmes_stance_counts_are_the_committed_records():
     """README "What the controller withstands, plainly": scripts/stance_lengths.py on the committed
-    robustness runs (records only): at `hard` the longest stance went more than 1 cm past the
-    plan's in 25 of the 28 runs out of moves and in 8 of the 31 climbs; at `mild` on seeds 11-20
-    in all 7 runs out of moves and none of the 71 climbs."""
+    robustness runs (records only; session 26's, whose replans hold the stance to the plan's
+    longest plus 1 cm): at `hard` the longest stance went more than 1 cm past the plan's in 5 of
+    the 22 runs out of moves and in 3 of the 37 climbs (in 25 of 28 and 8 of 31 without the
+    limit); at `mild` on seeds 11-20 in 1 of the 6 runs out of moves and 1 of the 71 climbs."""
     import importlib.util
 
     spec = importlib.util.spec_from_file_location("stance_lengths", ROOT / "scripts" / "stance_lengths.py")
@@ -170,6 +172,6 @@ def test_the_readmes_stance_counts_are_the_committed_records():
         return {name: (sum(e > 0.01 for e in values), len(values)) for name, values in excess.items()}
 
     hard = past_1cm("robustness", "hard")
-    assert hard["out of moves"] == (25, 28) and hard["climbed"] == (8, 31)
+    assert hard["out of moves"] == (5, 22) and hard["climbed"] == (3, 37)
     later = past_1cm("robustness_seeds11_20", "mild")
-    assert later["out of moves"] == (7, 7) and later["climbed"] == (0, 71)
+    assert later["out of moves"] == (1, 6) and later["climbed"] == (1, 71)
