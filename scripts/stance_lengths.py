@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from quadclimb.highlevel.lookahead import stance_length
 from quadclimb.kinematics import Kinematics
 from quadclimb.robot import LEG_NAMES, load_robot
 
@@ -38,8 +39,7 @@ def longest_stance(start_feet_xy: np.ndarray, footsteps: Iterable[dict]) -> floa
     for step in footsteps:
         if step["status"] == "reached":
             feet[step["foot"]] = np.asarray(step["target"][:2], dtype=float)
-        xs = [xy[0] for xy in feet.values()]
-        longest = max(longest, max(xs) - min(xs))
+        longest = max(longest, stance_length(np.array(list(feet.values()))))  # along x: every suite obstacle's +x
     return longest
 
 

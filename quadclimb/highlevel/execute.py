@@ -146,10 +146,10 @@ class ExecuteSettings:
             (`lookahead.stance_length`: foremost foot ahead of rearmost along the direction of
             travel, over the plan's start and every footstep it predicts) a replan may stretch
             the robot's stance (the `long_stance` screen; None: no limit; none either when the
-            replans search without the screens, following a plan made with them off). Without it, a run that
-            ran out of moves had mostly got there by stretching: replans from a noisy state chose
-            front-foot placements far ahead while the rear foot could not follow, and the run
-            shuffled on the spot: the longest stance of 25 of the robustness suite's 28 runs at
+            replans search without the screens, following a plan made with them off). Without
+            it, a run that ran out of moves had mostly got there by stretching: replans from a
+            noisy state chose front-foot placements far ahead while the rear foot could not
+            follow, and the run shuffled on the spot: the longest stance of 25 of the robustness suite's 28 runs at
             `hard` that ran out of moves went more than 1 cm past their plan's longest, of 8 of
             its 31 climbs (session 25). Measured with 1 cm against none on the suite's robust
             plans and worlds (session 26, all 240 closed-loop runs, docs/execution_format.md):
