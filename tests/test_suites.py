@@ -247,15 +247,15 @@ def test_shipped_suites_load():
 
 
 def test_the_seeds_11_20_suite_is_the_robustness_suite_on_other_worlds_with_its_plans():
-    """configs/suites/robustness_seeds11_20.yaml measures the robustness suite's mild rate beyond its
-    own seeds: the same obstacles, methods and loop, other seeds, and its committed cells the
-    robustness suite's plans byte for byte (copied, not replanned)."""
+    """configs/suites/robustness_seeds11_20.yaml measures the robustness suite's rates beyond its
+    own seeds: the same obstacles, methods, levels and loop, other seeds, and its committed cells
+    the robustness suite's plans byte for byte (copied, not replanned)."""
     repo = Path(__file__).resolve().parents[1]
     base = load_suite(repo / "configs" / "suites" / "robustness.yaml")
     more = load_suite(repo / "configs" / "suites" / "robustness_seeds11_20.yaml")
     assert more.obstacles == base.obstacles and more.methods == base.methods and more.cells == base.cells
-    assert more.robustness.level_methods == base.robustness.level_methods[:1]
-    assert more.robustness.noise == ("mild",) and more.robustness.modes == base.robustness.modes
+    assert more.robustness.level_methods == base.robustness.level_methods
+    assert more.robustness.noise == base.robustness.noise and more.robustness.modes == base.robustness.modes
     assert more.robustness.execute == base.robustness.execute
     assert more.robustness.seeds == tuple(range(11, 21)) and not set(more.robustness.seeds) & set(base.robustness.seeds)
     plans = sorted((repo / "results" / "robustness_seeds11_20" / "cells").glob("*/plan.json"))
