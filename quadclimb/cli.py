@@ -621,7 +621,7 @@ def execute_command(
                      "sensors' readings, or each reading as it comes (at none the true state: a simulator check)."),
     ] = Estimator(ExecuteSettings.estimator),
     replan_stance_slack: Annotated[
-        Optional[float],
+        float,
         typer.Option(help="m: a replan may stretch the stance (foremost foot ahead of rearmost) at most this far past the "
                      "nominal plan's longest (1 m is in effect no limit; none with a --plan made without the screens).", min=0.0),
     ] = ExecuteSettings.replan_stance_slack_m,
