@@ -625,6 +625,11 @@ def execute_command(
         typer.Option(help="m: a replan may stretch the stance (foremost foot ahead of rearmost) at most this far past the "
                      "nominal plan's longest (1 m is in effect no limit; none with a --plan made without the screens).", min=0.0),
     ] = ExecuteSettings.replan_stance_slack_m,
+    replan_rise_clearance: Annotated[
+        Optional[float],
+        typer.Option(help="m: how far a replan's foothold keeps from the foot of a riser (terrain higher than the "
+                     "foothold), apart from a box's rim (default: the plan's --edge-clearance on both).", min=0.0),
+    ] = ExecuteSettings.replan_rise_clearance_m,
     clearance: ClearanceOption = None,
     edge_clearance: EdgeClearanceOption = None,
     perturbed_worlds: PerturbedWorldsOption = None,
@@ -652,7 +657,8 @@ def execute_command(
     the planner's default 10 mm of support slip."""
     settings = ExecuteSettings(plan_width=beam_width, replan_width=replan_width, replan_horizon=replan_horizon,
                                replan_fallback_width=replan_fallback_width or None, replay_targets=replay_targets,
-                               estimator=estimator.value, replan_stance_slack_m=replan_stance_slack)
+                               estimator=estimator.value, replan_stance_slack_m=replan_stance_slack,
+                               replan_rise_clearance_m=replan_rise_clearance)
     with interruptible("no execution record written (the run had not started)"), bad_input_exits():
         with progress_bars(quiet) as bars, _executor(ctx, workers, backend, ray_address) as executor:
             steps = bars.add("footsteps", total=settings.max_moves)

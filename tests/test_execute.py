@@ -299,6 +299,19 @@ def test_replans_take_the_loops_perturbed_worlds_and_slip_tolerance_where_it_giv
     assert loosened == replace(robust, perturbed_worlds=0, slip_tolerance_m=0.010)  # the clearance stays the plan's
 
 
+def test_replans_take_the_loops_rise_clearance_on_the_plans_rim_screen():
+    # The plan's 30 mm rim screen stays on drops; a riser's foot is kept 15 mm clear in replans.
+    robust = PlannerSettings(lookahead=replace(PlannerSettings().lookahead, edge_clearance=0.03))
+    apart = ex.replan_planner_settings(robust, ex.ExecuteSettings(replan_rise_clearance_m=0.015))
+    assert apart.lookahead == replace(robust.lookahead, rise_clearance=0.015)
+    assert ex.replan_planner_settings(robust, ex.ExecuteSettings(replan_rise_clearance_m=None)).lookahead == robust.lookahead
+    # A plan made without the screens has no rim screen to change.
+    unscreened = PlannerSettings.exhaustive()
+    assert ex.replan_planner_settings(unscreened, ex.ExecuteSettings(replan_rise_clearance_m=0.015)).lookahead is None
+    with pytest.raises(ValueError, match="replan_rise_clearance_m"):
+        ex.ExecuteSettings(replan_rise_clearance_m=-0.01)
+
+
 def test_replans_hold_the_stance_to_the_nominal_plans_longest_plus_the_slack(course, tmp_path: Path):
     """`replan_stance_slack_m`: adopting the nominal plan sets the replans' `long_stance` limit
     from the plan's own start and predicted feet; a replan then screens out the placements that

@@ -65,6 +65,25 @@ def test_on_edge_fires_at_the_rim_of_a_step_only(step4):
     assert list(step4.on_edge(np.array([rim, before, on_top]))) == [True, False, False]
 
 
+def test_rise_clearance_keeps_the_foot_of_a_riser_apart_from_the_rim(step4):
+    """With the robust plans' 30 mm both sides of the face at x = 0.10 are refused; a 15 mm rise
+    clearance lets a foot stand 20 mm before the face (its foot, below) and still refuses 20 mm
+    past it (on top, by the rim) and 10 mm before it; 40 mm before it passes either way."""
+    y = 0.1
+    before_20 = np.array([0.08, y, R])
+    before_10 = np.array([0.09, y, R])
+    on_top_20 = np.array([0.12, y, 0.04 + R])
+    far_before = np.array([0.06, y, R])
+    targets = np.array([before_20, before_10, on_top_20, far_before])
+    both = Lookahead(KIN, step4.terrain, LookaheadSettings(edge_clearance=0.03))
+    assert list(both.on_edge(targets)) == [True, True, True, False]
+    apart = Lookahead(KIN, step4.terrain, LookaheadSettings(edge_clearance=0.03, rise_clearance=0.015))
+    assert list(apart.on_edge(targets)) == [False, True, True, False]
+    # None is the one ring both ways, as before the setting existed
+    same = Lookahead(KIN, step4.terrain, LookaheadSettings(edge_clearance=0.03, rise_clearance=0.03))
+    assert list(same.on_edge(targets)) == list(both.on_edge(targets))
+
+
 def test_stance_length_is_measured_along_the_direction_of_travel():
     feet = np.array([[0.10, 0.05, 0.0], [0.12, -0.05, 0.0], [-0.10, 0.05, 0.0], [-0.08, -0.05, 0.0]])
     assert stance_length(feet) == pytest.approx(0.22)

@@ -156,6 +156,18 @@ class ExecuteSettings:
             `hard` seeds 1-10 climbed 37 of 80 against 31 (10 won, 4 lost), `mild` seeds 1-10 78
             against 76 (3 won, 1 lost), `mild` seeds 11-20 71 against 71 (1 won, 1 lost); 5 of the
             22 `hard` runs out of moves stretched past their plan's longest by more than 1 cm.
+        replan_rise_clearance_m: how far a replan's foothold keeps from a rise, the foot of a
+            riser (`LookaheadSettings.rise_clearance`; None: the plan's rim screen on both sides).
+            The robust plans keep 30 mm from a rim on either side of a riser: on top for the foot
+            that slides back off it, below for no reason a foot there has. A rear foot that
+            slipped back into that band below the step could only leave it in a stride past both
+            sides, which ends `unsupported`: 588 of the placements refused at the stuck feet's
+            replans at `hard` were `on_edge` (session 26). 20 mm is the foot's 8 mm radius,
+            `hard`'s 6 mm box error and about 6 mm of landing error. Measured with 20 mm against
+            none on the robustness suite's plans and worlds (session 27, docs/execution_format.md):
+            `hard` seeds 1-10 climbed 41 of 80 against 37 (10 won, 6 lost; 13 runs out of moves
+            against 22, 26 falls against 21), `mild` seeds 1-10 78 of 80 against 78 (75 runs the
+            same trajectory).
         replan_horizon: footsteps a replan searches ahead (its `max_depth`); 4 is one crawl
             cycle. A replan that does not reach the goal within it is followed to its end and
             replanned again (`plan_exhausted`).
@@ -272,13 +284,15 @@ class ExecuteSettings:
     replan_perturbed_worlds: int | None = 0
     replan_slip_tolerance_m: float | None = 0.010
     replan_stance_slack_m: float | None = 0.010
+    replan_rise_clearance_m: float | None = None
     # What a record written before a field existed ran with (`from_record`).
     BEFORE_FIELDS_EXISTED: ClassVar[dict[str, Any]] = {"frame_gain": 0.0, "other_feet_when_stuck": False,
                                                        "replan_fallback_width": None, "replan_slip_tolerance_m": None,
                                                        # the odometry at every level but `none` (the
                                                        # readings there); the suites run mild and hard
                                                        "estimator": "odometry", "touchdown_guard": False,
-                                                       "progress_window": None, "replan_stance_slack_m": None}
+                                                       "progress_window": None, "replan_stance_slack_m": None,
+                                                       "replan_rise_clearance_m": None}
     settle_control_steps: int = 1
     slip_tolerance_m: float = 0.030
     max_moves: int = 40
@@ -312,6 +326,8 @@ class ExecuteSettings:
             raise ValueError(f"replan_slip_tolerance_m must be > 0 or None, got {self.replan_slip_tolerance_m!r}")
         if self.replan_stance_slack_m is not None and not self.replan_stance_slack_m >= 0.0:
             raise ValueError(f"replan_stance_slack_m must be >= 0 or None, got {self.replan_stance_slack_m!r}")
+        if self.replan_rise_clearance_m is not None and not self.replan_rise_clearance_m >= 0.0:
+            raise ValueError(f"replan_rise_clearance_m must be >= 0 or None, got {self.replan_rise_clearance_m!r}")
         if self.replan_fallback_width is not None and int(self.replan_fallback_width) < 0:
             raise ValueError(f"replan_fallback_width must be >= 0 or None, got {self.replan_fallback_width!r}")
         if not 0.0 <= self.absolute_weight <= 1.0:
@@ -1314,12 +1330,16 @@ def run_execute(
 
 def replan_planner_settings(planner_settings: PlannerSettings, settings: ExecuteSettings) -> PlannerSettings:
     """What a replan searches with: the plan's planner settings with the loop's own perturbed
-    worlds and slip tolerance where `settings` gives them (`replan_perturbed_worlds`,
-    `replan_slip_tolerance_m`; None keeps the plan's)."""
+    worlds, slip tolerance and rise clearance where `settings` gives them
+    (`replan_perturbed_worlds`, `replan_slip_tolerance_m`, `replan_rise_clearance_m`; None keeps
+    the plan's)."""
     if settings.replan_perturbed_worlds is not None:
         planner_settings = replace(planner_settings, perturbed_worlds=int(settings.replan_perturbed_worlds))
     if settings.replan_slip_tolerance_m is not None:
         planner_settings = replace(planner_settings, slip_tolerance_m=float(settings.replan_slip_tolerance_m))
+    if settings.replan_rise_clearance_m is not None and planner_settings.lookahead is not None:
+        planner_settings = replace(planner_settings, lookahead=replace(planner_settings.lookahead,
+                                                                       rise_clearance=float(settings.replan_rise_clearance_m)))
     return planner_settings
 
 

@@ -13,7 +13,9 @@ Two uses, both from kinematics and the terrain alone (microseconds per placement
     would sit `min_support_inradius` inside it once the foot lifts (its inradius is the best
     support margin the controller could reach);
   - ``on_edge``: the terrain height changes by more than `edge_height` within `edge_clearance` of
-    the target's xy: the foot would land on a rim, half on a face;
+    the target's xy: the foot would land on a rim, half on a face. `rise_clearance` (None: the
+    same) sets how far a rise (terrain higher than the target's, the foot of a riser) must be,
+    apart from a drop (the target on a box, near its rim);
   - ``long_stance`` (only with `Lookahead.max_stance_m`, which the closed loop's replans set from
     the plan they replace, `ExecuteSettings.replan_stance_slack_m`): the placement would stretch
     the stance (`stance_length`) past that limit, and further than it already is.
@@ -73,6 +75,10 @@ class LookaheadSettings:
     # of a block's rim: at 1-3 mm the screen removed it and that climb failed (measured).
     edge_clearance: float = 0.0005
     edge_height: float = 0.005  # m of height change that makes an edge
+    # m around the target's xy within which a rise (higher terrain: the foot of a riser) makes an
+    # edge; None: `edge_clearance`. A foot at the foot of a riser cannot slide off it: it only
+    # needs its radius and its landing error clear of the face.
+    rise_clearance: float | None = None
     predicted_foot_speed: float = 0.041  # m/s of foot travel (fit to reached moves on step2_6cm)
     body_follow: float = 0.5  # of the feet centroid's shift (0.5 predicted best on step2_6cm)
     lazy_margin: float | None = None  # score units; None: no lazy expansion
@@ -182,14 +188,23 @@ class Lookahead:
         return (dist > outer + slack) | (dist < inner - slack)
 
     def on_edge(self, targets: np.ndarray) -> np.ndarray:
-        """(n,) bool: the height changes by more than `edge_height` between the target's xy and
-        a ring of 8 points `edge_clearance` around it."""
+        """(n,) bool: the height drops by more than `edge_height` from the target's xy to a ring
+        of 8 points `edge_clearance` around it, or rises by more than that to a ring
+        `rise_clearance` around it (the same ring when that is None)."""
         s = self.settings
         xy = np.asarray(targets, dtype=float)[:, :2]
-        ring = (xy[:, None, :] + s.edge_clearance * _RING[None]).reshape(-1, 2)
-        around = self.terrain.height(ring).reshape(len(xy), 8)
-        here = self.terrain.height(xy)
-        return np.max(np.abs(around - here[:, None]), axis=1) > s.edge_height
+        here = self.terrain.height(xy)[:, None]
+
+        def ring_heights(radius: float) -> np.ndarray:
+            ring = (xy[:, None, :] + radius * _RING[None]).reshape(-1, 2)
+            return self.terrain.height(ring).reshape(len(xy), 8)
+
+        around = ring_heights(s.edge_clearance)
+        if s.rise_clearance is None:
+            return np.max(np.abs(around - here), axis=1) > s.edge_height
+        drops = np.max(here - around, axis=1) > s.edge_height
+        rises = np.max(ring_heights(s.rise_clearance) - here, axis=1) > s.edge_height
+        return drops | rises
 
     # -- prediction ---------------------------------------------------------------------------
     def predict(self, omega: np.ndarray, feet: np.ndarray, foot: int, target: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
