@@ -175,3 +175,27 @@ def test_the_readmes_stance_counts_are_the_committed_records():
     assert hard["out of moves"] == (5, 22) and hard["climbed"] == (3, 37)
     later = past_1cm("robustness_seeds11_20", "mild")
     assert later["out of moves"] == (1, 6) and later["climbed"] == (1, 71)
+
+
+def closed_loop_climbs(results: str) -> dict[tuple[str, str, int], bool]:
+    """(obstacle, level, seed) -> climbed, of the closed-loop runs a suite's results.json counts."""
+    runs = read_data_file(ROOT / "results" / results / "results.json")["robustness"]["runs"]
+    return {(r["obstacle"], r["noise"], int(r["seed"])): bool(r["success"]) for r in runs if r["mode"] == "closed_loop"}
+
+
+def test_the_rise_clearances_measurement_is_the_committed_records():
+    """`ExecuteSettings.replan_rise_clearance_m` and docs/execution_format.md, "Session 27": the
+    closed-loop runs of results/robustness_rise/ (20 mm) against the same worlds without it (the
+    committed runs of results/robustness/ and results/robustness_seeds11_20/), run by run:
+    (climbs with it, climbs without, won, lost, runs) per level and ten seeds. Records only."""
+    rise = closed_loop_climbs("robustness_rise")
+    without = closed_loop_climbs("robustness") | closed_loop_climbs("robustness_seeds11_20")
+
+    def tally(level: str, seeds: range) -> tuple[int, int, int, int, int]:
+        keys = [k for k in rise if k[1] == level and k[2] in seeds]
+        return (sum(rise[k] for k in keys), sum(without[k] for k in keys), sum(rise[k] and not without[k] for k in keys),
+                sum(without[k] and not rise[k] for k in keys), len(keys))
+
+    assert tally("hard", range(1, 11)) == (41, 37, 10, 6, 80)
+    assert tally("mild", range(1, 11)) == (78, 78, 0, 0, 80)
+    assert tally("hard", range(11, 21)) == (39, 36, 7, 4, 76)  # 4 four-heights runs not made yet

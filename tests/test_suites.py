@@ -264,6 +264,26 @@ def test_the_seeds_11_20_suite_is_the_robustness_suite_on_other_worlds_with_its_
         assert plan.read_bytes() == (repo / "results" / "robustness" / "cells" / plan.parent.name / "plan.json").read_bytes()
 
 
+def test_the_rise_suite_is_the_robustness_suites_closed_loop_with_one_setting_changed():
+    """configs/suites/robustness_rise.yaml measures `replan_rise_clearance_m` on the robustness
+    suite's worlds: the same obstacles, methods and levels, seeds 1-20 (those of both committed
+    suites), closed loop only, that one loop setting changed, and its committed cells the
+    robustness suite's plans byte for byte."""
+    repo = Path(__file__).resolve().parents[1]
+    base = load_suite(repo / "configs" / "suites" / "robustness.yaml")
+    more = load_suite(repo / "configs" / "suites" / "robustness_seeds11_20.yaml")
+    rise = load_suite(repo / "configs" / "suites" / "robustness_rise.yaml")
+    assert rise.obstacles == base.obstacles and rise.methods == base.methods and rise.cells == base.cells
+    assert rise.robustness.level_methods == base.robustness.level_methods
+    assert set(rise.robustness.noise) == set(base.robustness.noise) and rise.robustness.modes == ("closed_loop",)
+    assert rise.robustness.seeds == base.robustness.seeds + more.robustness.seeds
+    assert dict(rise.robustness.execute) == {**dict(base.robustness.execute), "replan_rise_clearance_m": 0.02}
+    plans = sorted((repo / "results" / "robustness_rise" / "cells").glob("*/plan.json"))
+    assert len(plans) == len(base.cells)
+    for plan in plans:
+        assert plan.read_bytes() == (repo / "results" / "robustness" / "cells" / plan.parent.name / "plan.json").read_bytes()
+
+
 # ---------------------------------------------------------------------------------------------
 # Stale cells: a finished cell is kept only while everything that decides it is unchanged
 

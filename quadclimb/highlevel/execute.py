@@ -166,8 +166,9 @@ class ExecuteSettings:
             `hard`'s 6 mm box error and about 6 mm of landing error. Measured with 20 mm against
             none on the robustness suite's plans and worlds (session 27, docs/execution_format.md):
             `hard` seeds 1-10 climbed 41 of 80 against 37 (10 won, 6 lost; 13 runs out of moves
-            against 22, 26 falls against 21), `mild` seeds 1-10 78 of 80 against 78 (75 runs the
-            same trajectory).
+            against 22, 26 falls against 21), seeds 11-20 39 of the 76 runs made against 36 (7
+            won, 4 lost), `mild` seeds 1-10 78 of 80 against 78 (75 runs the same trajectory).
+            Fewer runs stuck, more falls; off by default until `mild` is measured beyond seed 10.
         replan_horizon: footsteps a replan searches ahead (its `max_depth`); 4 is one crawl
             cycle. A replan that does not reach the goal within it is followed to its end and
             replanned again (`plan_exhausted`).
