@@ -79,7 +79,7 @@ def test_rise_clearance_keeps_the_foot_of_a_riser_apart_from_the_rim(step4):
     assert list(both.on_edge(targets)) == [True, True, True, False]
     apart = Lookahead(KIN, step4.terrain, LookaheadSettings(edge_clearance=0.03, rise_clearance=0.015))
     assert list(apart.on_edge(targets)) == [False, True, True, False]
-    # None is the one ring both ways, as before the setting existed
+    # A rise ring as wide as the rim ring is the one ring of None, the screen before the setting
     same = Lookahead(KIN, step4.terrain, LookaheadSettings(edge_clearance=0.03, rise_clearance=0.03))
     assert list(same.on_edge(targets)) == list(both.on_edge(targets))
 

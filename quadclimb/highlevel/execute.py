@@ -159,7 +159,7 @@ class ExecuteSettings:
         replan_rise_clearance_m: how far a replan's foothold keeps from a rise, the foot of a
             riser (`LookaheadSettings.rise_clearance`; None: the plan's rim screen on both sides).
             The robust plans keep 30 mm from a rim on either side of a riser: on top for the foot
-            that slides back off it, below for no reason a foot there has. A rear foot that
+            that slides back off it; below it a foot has nothing to slide off. A rear foot that
             slipped back into that band below the step could only leave it in a stride past both
             sides, which ends `unsupported`: 588 of the placements refused at the stuck feet's
             replans at `hard` were `on_edge` (session 26). 20 mm is the foot's 8 mm radius,
