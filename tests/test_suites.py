@@ -246,6 +246,15 @@ def test_shipped_suites_load():
     assert robustness.robustness.modes == ("open_loop", "closed_loop")
 
 
+def assert_cells_are_the_robustness_plans(results: Path, n_cells: int) -> None:
+    """A suite that only runs the robustness suite's plans in other worlds or with another loop
+    has one committed plan per cell, each results/robustness/'s byte for byte (copied, not replanned)."""
+    plans = sorted((results / "cells").glob("*/plan.json"))
+    assert len(plans) == n_cells
+    for plan in plans:
+        assert plan.read_bytes() == (results.parent / "robustness" / "cells" / plan.parent.name / "plan.json").read_bytes()
+
+
 def test_the_seeds_11_20_suite_is_the_robustness_suite_on_other_worlds_with_its_plans():
     """configs/suites/robustness_seeds11_20.yaml measures the robustness suite's rates beyond its
     own seeds: the same obstacles, methods, levels and loop, other seeds, and its committed cells
@@ -258,10 +267,7 @@ def test_the_seeds_11_20_suite_is_the_robustness_suite_on_other_worlds_with_its_
     assert more.robustness.noise == base.robustness.noise and more.robustness.modes == base.robustness.modes
     assert more.robustness.execute == base.robustness.execute
     assert more.robustness.seeds == tuple(range(11, 21)) and not set(more.robustness.seeds) & set(base.robustness.seeds)
-    plans = sorted((repo / "results" / "robustness_seeds11_20" / "cells").glob("*/plan.json"))
-    assert len(plans) == len(base.cells)
-    for plan in plans:
-        assert plan.read_bytes() == (repo / "results" / "robustness" / "cells" / plan.parent.name / "plan.json").read_bytes()
+    assert_cells_are_the_robustness_plans(repo / "results" / "robustness_seeds11_20", len(base.cells))
 
 
 def test_the_rise_suite_is_the_robustness_suites_closed_loop_with_one_setting_changed():
@@ -278,10 +284,7 @@ def test_the_rise_suite_is_the_robustness_suites_closed_loop_with_one_setting_ch
     assert set(rise.robustness.noise) == set(base.robustness.noise) and rise.robustness.modes == ("closed_loop",)
     assert rise.robustness.seeds == base.robustness.seeds + more.robustness.seeds
     assert dict(rise.robustness.execute) == {**dict(base.robustness.execute), "replan_rise_clearance_m": 0.02}
-    plans = sorted((repo / "results" / "robustness_rise" / "cells").glob("*/plan.json"))
-    assert len(plans) == len(base.cells)
-    for plan in plans:
-        assert plan.read_bytes() == (repo / "results" / "robustness" / "cells" / plan.parent.name / "plan.json").read_bytes()
+    assert_cells_are_the_robustness_plans(repo / "results" / "robustness_rise", len(base.cells))
 
 
 # ---------------------------------------------------------------------------------------------

@@ -1,9 +1,9 @@
 # The robustness suite's worlds beyond its own seeds (issue 12): the same obstacles and robust
 # plans as configs/suites/robustness.yaml, at `mild` and `hard` (from session 26), seeds 11-20,
-# so that its closed-loop rates (seeds 1-10) can be told from one draw of ten worlds per obstacle. Its cells (the
-# plans) are copies of results/robustness/'s, made there: copied, they are kept here as they
-# stand (the same terrain, method and artifacts), and only the runs are made. The obstacles and
-# methods must stay robustness.yaml's (tests/test_suites.py checks it).
+# so that its closed-loop rates (seeds 1-10) can be told from one draw of ten worlds per
+# obstacle. Its cells (the plans) are copies of results/robustness/'s, made there: copied, they
+# are kept here as they stand (the same terrain, method and artifacts), and only the runs are
+# made. The obstacles and methods must stay robustness.yaml's (tests/test_suites.py checks it).
 # quadclimb bench-suite --suite configs/suites/robustness_seeds11_20.yaml --workers 2
 schema_version: 1
 kind: bench_suite
