@@ -66,14 +66,65 @@ def current_command() -> str:
 UNRECORDED_BLAS_KERNELS = "unrecorded (an AVX-512 OpenBLAS kernel, presumably SkylakeX)"
 
 
+# numpy's own loops pick their SIMD code for the CPU at import as well ("dispatch"), and with
+# AVX-512 its exp, log, power, arctan, arctan2 and arccos differ in their last bits from its AVX2
+# ones (sin, cos, sqrt, sums and matrix products do not; numpy 2.4). Where OpenBLAS runs AVX-512
+# kernels numpy does too, and where it runs AVX2 ones numpy did on every machine that made a
+# committed result; but on an AMD EPYC of family 26 (Zen 5) OpenBLAS picks Haswell's AVX2
+# kernels while numpy runs AVX-512, and there the robustness suite's runs differed from the
+# first footstep on (session 28). The kernel names whose CPUs run numpy's AVX-512 code:
+AVX512_BLAS_KERNELS = ("SkylakeX", "Cooperlake", "SapphireRapids")
+def _numpy_dispatch() -> tuple[list[str], dict[str, bool]]:
+    """numpy's dispatch targets (the SIMD levels its loops were built for beyond the baseline)
+    and its CPU features as this process runs them; empty where numpy does not say."""
+    try:
+        from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__
+    except ImportError:  # numpy 1.x
+        try:
+            from numpy.core._multiarray_umath import __cpu_dispatch__, __cpu_features__
+        except ImportError:
+            return [], {}
+    return list(__cpu_dispatch__), dict(__cpu_features__)
+
+
+def numpy_avx512_targets() -> list[str]:
+    """numpy's AVX-512 dispatch targets ("X86_V4 AVX512_ICL AVX512_SPR" in numpy 2.4,
+    "AVX512F ... AVX512_SKX ..." before): `NPY_DISABLE_CPU_FEATURES` set to them before numpy is
+    imported keeps its AVX-512 code off, and the process computes as an AVX2 one. Naming a
+    target this numpy does not dispatch to is an ImportWarning, so the list is this numpy's."""
+    return [t for t in _numpy_dispatch()[0] if t == "X86_V4" or t.startswith("AVX512")]
+
+
+def numpy_uses_avx512() -> bool | None:
+    """Whether numpy's loops run AVX-512 code in this process (its dispatch targets, after
+    `NPY_DISABLE_CPU_FEATURES`); None where numpy has none (not an x86 build)."""
+    targets, features = numpy_avx512_targets(), _numpy_dispatch()[1]
+    if not targets:
+        return None
+    return any(features.get(t, False) for t in targets)
+
+
+def kernels_fingerprint(blas: list[str], numpy_avx512: bool | None) -> str:
+    """`blas_kernels`' string from the BLAS libraries' "api:kernel" names and numpy's use of
+    AVX-512: numpy's part is named only where it is not the one the BLAS kernels imply, so that
+    every record made before it was (on AVX2 machines, or on AVX-512 ones with their kernels)
+    names what it was computed with."""
+    text = ", ".join(sorted(blas)) if blas else "none found"
+    implied = any(kernel in text for kernel in AVX512_BLAS_KERNELS)
+    if numpy_avx512 is not None and numpy_avx512 != implied:
+        text += ", numpy:AVX-512" if numpy_avx512 else ", numpy:no AVX-512"
+    return text
+
+
 @functools.cache
 def blas_kernels() -> str:
     """The BLAS libraries this process computes with and the kernel each picked for this CPU,
-    e.g. "openblas:Haswell" (numpy's and scipy's OpenBLAS each choose one at load time). The
-    controller's moves are chaotic in their last bit: with another kernel a plan's first move
-    comes out differently (step4cm: reached with Haswell's, a support slip with Nehalem's), so
-    a result is reproduced bit for bit only where this string is the one its provenance
-    records."""
+    e.g. "openblas:Haswell" (numpy's and scipy's OpenBLAS each choose one at load time), and
+    numpy's SIMD code where it is not the one those kernels imply ("openblas:Haswell,
+    numpy:AVX-512": `kernels_fingerprint`). The controller's moves are chaotic in their last
+    bit: with another kernel a plan's first move comes out differently (step4cm: reached with
+    Haswell's, a support slip with Nehalem's), so a result is reproduced bit for bit only where
+    this string is the one its provenance records."""
     import numpy  # noqa: F401  (loads numpy's BLAS, so that it is listed)
     import scipy.linalg  # noqa: F401  (and scipy's)
     from threadpoolctl import threadpool_info
@@ -84,18 +135,22 @@ def blas_kernels() -> str:
     # made the string depend on what the process had imported.
     ours = [info for info in blas if any(part.startswith(("numpy", "scipy")) for part in Path(info.get("filepath", "")).parts[-3:-1])]
     found = sorted({f"{info.get('internal_api', info.get('prefix'))}:{info.get('architecture', '?')}" for info in (ours or blas)})
-    return ", ".join(found) if found else "none found"
+    return kernels_fingerprint(found, numpy_uses_avx512())
 
 
 def other_blas_kernels(prov: Mapping[str, Any] | None) -> str | None:
     """Why an artifact with provenance `prov` cannot be reproduced bit for bit in this process:
-    it was computed with other BLAS kernels (`blas_kernels`); None when they are the same."""
+    it was computed with other BLAS kernels or other numpy SIMD code (`blas_kernels`); None when
+    they are the same."""
     made = (prov or {}).get("blas_kernels", UNRECORDED_BLAS_KERNELS)
     here = blas_kernels()
     if made == here:
         return None
-    return (f"made with BLAS kernels {made}, this machine computes with {here}: the controller's moves differ "
-            f"from the first in their last bits (quadclimb.artifacts.blas_kernels)")
+    why = (f"made with BLAS kernels {made}, this machine computes with {here}: the controller's moves differ "
+           f"from the first in their last bits (quadclimb.artifacts.blas_kernels)")
+    if here == f"{made}, numpy:AVX-512":
+        why += f'; NPY_DISABLE_CPU_FEATURES="{" ".join(numpy_avx512_targets())}" computes as it was made'
+    return why
 
 
 def provenance(

@@ -306,3 +306,49 @@ def test_blas_kernels_name_numpy_and_scipy_only_whatever_else_is_loaded():
         return subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True).stdout.strip()
 
     assert kernels("import numpy") == kernels("import cvxpy, scs") != ""
+
+
+def test_kernels_fingerprint_names_numpy_only_where_the_blas_kernels_do_not_imply_it():
+    from quadclimb.artifacts import UNRECORDED_BLAS_KERNELS, kernels_fingerprint
+
+    # The strings every committed record carries stay what they were...
+    assert kernels_fingerprint(["openblas:Haswell"], False) == "openblas:Haswell"
+    assert kernels_fingerprint(["openblas:SkylakeX"], True) == "openblas:SkylakeX"
+    assert kernels_fingerprint(["openblas:Haswell"], None) == "openblas:Haswell"
+    # ...and a process whose numpy runs other SIMD code than its kernels imply says so: an AMD
+    # Zen 5's (Haswell kernels, numpy's AVX-512 loops) is not an AVX2 machine's.
+    assert kernels_fingerprint(["openblas:Haswell"], True) == "openblas:Haswell, numpy:AVX-512"
+    assert kernels_fingerprint(["openblas:SkylakeX"], False) == "openblas:SkylakeX, numpy:no AVX-512"
+    assert kernels_fingerprint(["scipy-openblas:Haswell", "openblas:Haswell"], False) == "openblas:Haswell, scipy-openblas:Haswell"
+    assert kernels_fingerprint([], None) == "none found"
+    assert "SkylakeX" in UNRECORDED_BLAS_KERNELS  # the records made before any was named: AVX-512
+
+
+def test_numpy_avx512_code_kept_off_computes_as_an_avx2_process():
+    # numpy's AVX-512 exp differs from its AVX2 one in the last bits; with its AVX-512 targets
+    # disabled before import, a process computes as one on an AVX2 machine and says so.
+    import os
+    import subprocess
+    import sys
+
+    from quadclimb.artifacts import numpy_avx512_targets
+
+    script = ("import numpy as np, hashlib; from quadclimb.artifacts import blas_kernels, numpy_uses_avx512; "
+              "x = np.random.default_rng(0).normal(size=1000); "
+              "print(blas_kernels(), numpy_uses_avx512(), hashlib.sha256(np.exp(x).tobytes()).hexdigest(), sep='|')")
+
+    def fresh_process(**env: str) -> tuple[str, str, str]:
+        base = {k: v for k, v in os.environ.items() if k != "NPY_DISABLE_CPU_FEATURES"}
+        done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True, env={**base, **env})
+        kernels, avx512, exp_digest = done.stdout.strip().split("|")
+        return kernels, avx512, exp_digest
+
+    here = fresh_process()
+    off = fresh_process(NPY_DISABLE_CPU_FEATURES=" ".join(numpy_avx512_targets())) if numpy_avx512_targets() else here
+    assert off[1] in ("False", "None") and "numpy:AVX-512" not in off[0]
+    if here[1] == "True":  # this CPU runs numpy's AVX-512 code: off, other last bits and another string
+        assert off[2] != here[2] and off[0] != here[0]
+        # Named as numpy's only where the BLAS kernels do not imply it (an AMD Zen 4 or 5).
+        assert here[0].endswith(", numpy:AVX-512") == ("SkylakeX" not in here[0])
+    else:  # an AVX2 machine: nothing to keep off
+        assert off == here

@@ -27,9 +27,9 @@ Each run is written to `cells/<obstacle>__<method>/robustness/<level>__<mode>__s
 (atomically, by the worker that ran it; a closed-loop run's `execution.json` beside it in a
 directory of that name, without its trajectory.npz, ~0.3 MB each, which
 `quadclimb execute --obstacle <terrain> --noise <level> --seed <k> --plan <cell>/plan.json`
-remakes bit for bit), with its `inputs` (the nominal plan's hashes, the level
-file's, the seed, the mode, the execute settings, the controller, the value, the package
-version): a rerun keeps every finished run whose inputs are today's and recomputes the rest, so
+remakes bit for bit where `artifacts.blas_kernels` is the one recorded), with its `inputs` (the
+nominal plan's hashes, the level file's, the seed, the mode, the execute settings, the
+controller, the value, the BLAS kernels and numpy's SIMD code, the package version): a rerun keeps every finished run whose inputs are today's and recomputes the rest, so
 the robustness part of a suite resumes across sittings like its cells. Runs go through the
 suite's executor one per worker (each with a serial executor for its replans): a run's record
 does not depend on the number of workers (`execute`'s determinism).
@@ -96,8 +96,9 @@ def run_inputs(plan_json: Path, level: str, seed: int, mode: str, params_record:
         "execute_settings": json.loads(json.dumps(asdict(execute_settings))) if mode == "closed_loop" else None,
         "params": params_record,
         "value_sha256": sha256_file(value_path) if mode == "closed_loop" else None,
-        # The closed loop runs the controller, whose moves change with the BLAS kernels in their
-        # last bits (`blas_kernels`); an open-loop replay sends recorded targets to PyBullet only.
+        # The closed loop runs the controller, whose moves change with the BLAS kernels and numpy's
+        # SIMD code in their last bits (`blas_kernels`); an open-loop replay sends recorded
+        # targets to PyBullet only.
         "blas_kernels": blas_kernels() if mode == "closed_loop" else None,
         "package_version": __version__,
     }
