@@ -198,4 +198,5 @@ def test_the_rise_clearances_measurement_is_the_committed_records():
 
     assert tally("hard", range(1, 11)) == (41, 37, 10, 6, 80)
     assert tally("mild", range(1, 11)) == (78, 78, 0, 0, 80)
-    assert tally("hard", range(11, 21)) == (39, 36, 7, 4, 76)  # 4 four-heights runs not made yet
+    assert tally("hard", range(11, 21)) == (40, 38, 7, 5, 80)
+    assert tally("mild", range(11, 21)) == (71, 71, 0, 0, 80)
