@@ -630,6 +630,12 @@ def execute_command(
         typer.Option(help="m: how far a replan's foothold keeps from the foot of a riser (terrain higher than the "
                      "foothold), apart from a box's rim (default: the plan's --edge-clearance on both).", min=0.0),
     ] = ExecuteSettings.replan_rise_clearance_m,
+    stuck_partner_back: Annotated[
+        Optional[list[float]],
+        typer.Option(help="m behind its nominal place (repeat for more): when a replan's foot can be placed nowhere, "
+                     "mostly for want of support, the other foot at its end steps back this far first, if the foot "
+                     "then moves (default: off).", min=0.0),
+    ] = None,
     clearance: ClearanceOption = None,
     edge_clearance: EdgeClearanceOption = None,
     perturbed_worlds: PerturbedWorldsOption = None,
@@ -655,11 +661,14 @@ def execute_command(
     file's, else those --clearance, --edge-clearance, --perturbed-worlds and --slip-tolerance give
     the nominal plan), each move judged by one simulation, not in the perturbed worlds, and with
     the planner's default 10 mm of support slip."""
-    settings = ExecuteSettings(plan_width=beam_width, replan_width=replan_width, replan_horizon=replan_horizon,
-                               replan_fallback_width=replan_fallback_width or None, replay_targets=replay_targets,
-                               estimator=estimator.value, replan_stance_slack_m=replan_stance_slack,
-                               replan_rise_clearance_m=replan_rise_clearance)
     with interruptible("no execution record written (the run had not started)"), bad_input_exits():
+        if any(not m > 0.0 for m in stuck_partner_back or ()):
+            raise ConfigError("<command line>", "--stuck-partner-back", f"m > 0 behind the nominal place, got {stuck_partner_back}")
+        settings = ExecuteSettings(plan_width=beam_width, replan_width=replan_width, replan_horizon=replan_horizon,
+                                   replan_fallback_width=replan_fallback_width or None, replay_targets=replay_targets,
+                                   estimator=estimator.value, replan_stance_slack_m=replan_stance_slack,
+                                   replan_rise_clearance_m=replan_rise_clearance,
+                                   stuck_partner_back_dx=tuple(-m for m in stuck_partner_back or ()))
         with progress_bars(quiet) as bars, _executor(ctx, workers, backend, ray_address) as executor:
             steps = bars.add("footsteps", total=settings.max_moves)
             result = run_execute(

@@ -258,6 +258,24 @@ def test_the_estimator_is_chosen_on_the_command_line(course, tmp_path: Path):
     assert unknown.exit_code == 2 and "--estimator" in unknown.output and not (tmp_path / "other").exists()
 
 
+def test_the_stuck_partners_back_steps_are_given_on_the_command_line(course, tmp_path: Path):
+    # `--stuck-partner-back M` (m behind the nominal place, repeated) is the setting's negative
+    # dx, recorded; a distance that is not behind is one line and exit 2, before a run.
+    result = runner.invoke(app, ["execute", "--obstacle", str(course["terrain"].path), "--noise", "none",
+                                 "--seed", "0", "--plan", str(course["plan_json"]), "--workers", "1",
+                                 "--params", str(course["params_path"]), "--stuck-partner-back", "0.07",
+                                 "--stuck-partner-back", "0.03", "--replan-width", "1", "--replan-horizon", "1",
+                                 "-o", str(tmp_path / "run")])
+    assert result.exit_code in (0, 1) and "Traceback" not in result.output, result.output
+    document = read_artifact(tmp_path / "run" / "execution.json", ex.EXECUTION_KIND)
+    assert document["settings"]["stuck_partner_back_dx"] == [-0.07, -0.03]
+    zero = runner.invoke(app, ["execute", "--obstacle", str(course["terrain"].path), "--noise", "none", "--seed", "0",
+                               "--workers", "1", "--stuck-partner-back", "0", "-o", str(tmp_path / "other")])
+    assert zero.exit_code == 2 and not (tmp_path / "other").exists()
+    (line,) = zero.stderr.splitlines()
+    assert "--stuck-partner-back" in line and "Traceback" not in zero.output
+
+
 def test_a_bad_noise_file_is_one_line_and_exit_2(course, tmp_path: Path):
     level = yaml.safe_load((NOISE_DIR / "mild.yaml").read_text())
     level["state_estimate"]["joint_sigma_rad"] = -0.001
@@ -494,6 +512,81 @@ def test_when_no_placement_of_the_foot_whose_turn_it_is_works_the_next_foot_goes
     assert found and steps_reached == 1
     assert why[False] == why[True] == {"on_edge": 1, "unsupported": 2}
     assert queued[: 3] == [CRAWL_ORDER[k % 4] for k in range(1, 4)][: len(queued[:3])]
+
+
+def test_a_stuck_foot_held_by_the_diagonal_has_its_partner_step_back_first(course, tmp_path: Path, monkeypatch):
+    """`stuck_partner_back_dx`: when every placement of the foot whose turn it is fails, mostly
+    `unsupported`, the search runs from the turn of the other foot at its end, whose placements
+    are back-steps behind its nominal place; its path is taken only when it moves the stuck foot
+    too (the third footstep from there), else the feet are passed over as before."""
+    from quadclimb.highlevel.mdp import StepRecord
+    from quadclimb.highlevel.search import Node, Transition
+    from quadclimb.robot import CRAWL_ORDER
+
+    real_search = ex.beam_search
+    stuck_foot = CRAWL_ORDER[0]  # the first foot of the crawl: lf, whose partner is rf
+    partner = 1
+    offered: list[list] = []
+    path_depth = {"n": 3}
+
+    def screened_out(root, kind: str) -> Node:
+        record = StepRecord(kind, 0.0, {}, None)
+        t = Transition(None, -100.0, root, terminal=True, success=False, info={"record": record})
+        return Node(root, 1, -100.0, (None,), (t,), -100.0)
+
+    def search(root, expander, score, width, **kwargs):
+        if root.next_foot == stuck_foot:
+            result = real_search(root, expander, score, width, **{**kwargs, "max_depth": 1, "on_depth": None})
+            failed = tuple(screened_out(root, kind) for kind in ("unsupported", "on_edge", "unsupported"))
+            return replace(result, success=False, best=Node(root, 0, 0.0, (), (), 0.0), failures=failed)
+        if expander.root_placements is None or expander.root_placements[0] is not root:
+            return real_search(root, expander, score, width, **{**kwargs, "max_depth": 1})
+        offered.append(expander.root_placements[1])
+        beams: list = []
+        result = real_search(root, expander, score, width, **{**kwargs, "max_depth": 1,
+                                                               "on_depth": lambda depth, beam, best: beams.extend(beam)})
+        # A path as deep as the test asks, made of a back-step of the partner's that reached
+        # (what is checked is how deep it goes and what its first footstep is).
+        t = beams[0].transitions[0]
+        return replace(result, success=True, best=Node(t.state, path_depth["n"], 0.0, (t.action,) * path_depth["n"],
+                                                       (t,) * path_depth["n"], 0.0))
+
+    monkeypatch.setattr(ex, "beam_search", search)
+
+    def replan(backs: tuple[float, ...], depth: int):
+        path_depth["n"] = depth
+        settings = replace(SMALL, replan_horizon=4, stuck_partner_back_dx=backs)
+        run = ex.ClosedLoopRun(course["terrain"], course["params"], course["value"], load_noise_level("none"), 0,
+                               course["settings"], settings, SerialExecutor(), tmp_path / f"{backs}-{depth}",
+                               provenance(command="test"))
+        try:
+            assert run.replan("plan_exhausted", run.estimate_now())
+            return run.queue, run.steps_reached
+        finally:
+            run.close()
+
+    queue, steps_reached = replan((-0.05, -0.03), 3)
+    (placements,) = offered
+    grid = course["settings"]
+    assert [a.offset for a in placements] == [(dx, dy) for dx in (-0.05, -0.03) for dy in grid.stride_dy]
+    assert all(a.foot == partner for a in placements) and min(a.index for a in placements) == grid.n_actions
+    assert queue[0].source == "replan_partner_back" and queue[0].action in placements
+    assert [s.source for s in queue[1:]] == ["replan"] * 2
+    assert steps_reached == (CRAWL_ORDER.index(partner) - CRAWL_ORDER.index(stuck_foot)) % 4 == 2
+    # A path that ends before the stuck foot moves is not taken: the next foot of the crawl goes.
+    queue, steps_reached = replan((-0.05, -0.03), 2)
+    assert len(offered) == 2 and steps_reached == 1 and queue[0].action.foot == CRAWL_ORDER[1]
+    assert all(s.source == "replan" for s in queue)
+    # Off (the default): no partner search at all.
+    queue, steps_reached = replan((), 3)
+    assert len(offered) == 2 and steps_reached == 1
+
+
+def test_stuck_partner_back_steps_are_behind_the_nominal_place_and_read_from_records():
+    assert ex.ExecuteSettings(stuck_partner_back_dx=[-0.07, -0.05]).stuck_partner_back_dx == (-0.07, -0.05)
+    assert ex.ExecuteSettings.from_record({}).stuck_partner_back_dx == ()  # records from before: off
+    with pytest.raises(ValueError, match="stuck_partner_back_dx"):
+        ex.ExecuteSettings(stuck_partner_back_dx=(0.01,))
 
 
 def test_a_replan_whose_narrow_beam_dies_searches_again_at_the_fallback_width(course, tmp_path: Path, monkeypatch):

@@ -379,15 +379,17 @@ def test_a_run_recorded_before_a_loop_setting_existed_is_stale(tmp_path: Path, a
     assert rb.load_run(path, current)[0] is not None
 
 
-def test_a_run_recorded_before_the_estimator_setting_is_kept(tmp_path: Path):
+@pytest.mark.parametrize("added", ["estimator", "replan_rise_clearance_m", "stuck_partner_back_dx"])
+def test_a_run_recorded_before_a_setting_that_changes_nothing_by_default_is_kept(tmp_path: Path, added):
     # Before `ExecuteSettings.estimator` (session 21) the loop fed the controller the odometry
     # at every level but `none`, and the suites' robustness runs are at mild and hard: their
-    # records ran as today's default does.
+    # records ran as today's default does. The opt-in settings since (sessions 27, 28) are off
+    # by default, as the loop was before them.
     from dataclasses import asdict
 
     current = {"seed": 1, "execute_settings": json.loads(json.dumps(asdict(rb.EXECUTE_SETTINGS)))}
-    assert current["execute_settings"]["estimator"] == "odometry"
-    older = {k: v for k, v in current["execute_settings"].items() if k != "estimator"}
+    assert getattr(rb.EXECUTE_SETTINGS.from_record({}), added) == getattr(rb.EXECUTE_SETTINGS, added)
+    older = {k: v for k, v in current["execute_settings"].items() if k != added}
     path = tmp_path / "run.json"
     path.write_text(json.dumps({"success": True, "inputs": {"seed": 1, "execute_settings": older}}))
     assert rb.load_run(path, current)[0] is not None

@@ -83,7 +83,7 @@ from quadclimb.lowlevel.move import FootMove, MoveLimits, MoveOutcome
 from quadclimb.lowlevel.params import ControllerParams, load_params
 from quadclimb.media import save_gif
 from quadclimb.parallel import Executor, SerialExecutor
-from quadclimb.robot import FOOT_INDEX, LEG_NAMES, load_robot, rpy_matrix
+from quadclimb.robot import CRAWL_ORDER, FOOT_INDEX, LEG_NAMES, load_robot, rpy_matrix
 from quadclimb.scenarios import (
     NoiseLevel,
     WorldNoise,
@@ -209,6 +209,21 @@ class ExecuteSettings:
             that succeeds in the planner's world, search again from the same state with the
             next feet of the crawl order (up to three), and go on from the one that moves;
             only when none does is the stuck foot's least-failed placement tried.
+        stuck_partner_back_dx: opt-in (empty: off). When a replan finds no placement of the foot
+            whose turn it is and most of them failed `unsupported` (lifting it puts the CG
+            outside the triangle of the other three feet), the other foot at the same end of the
+            body (the other rear foot for a rear one) steps back first: placements this far
+            along the direction of travel from its nominal position (m, negative: behind it;
+            the grid's `stride_dy` across), below the grid's shortest stride. The search runs
+            from that foot's turn, and its path is taken only when it moves the stuck foot too
+            (the third footstep of the crawl from there); else the feet are passed over as
+            without it (`other_feet_when_stuck`). A foot left behind is held by the diagonal
+            of the two feet it does not share an end with: the forward placements of every
+            foot of the grid walk that diagonal forward, and none moves it back. Measured on
+            the four heights at `mild`, seed 20 (the committed run, out of progress with the
+            left rear foot on the 1.5 cm box): all 15 of its placements failed `unsupported`,
+            and after the right rear foot stepped 7 cm behind its nominal place 12 of them
+            reached (session 28, docs/execution_format.md).
         settle_control_steps: consecutive control steps a foot must touch within the goal
             tolerance for its move to be reached (`MoveLimits.settle_control_steps`). More
             keeps the targets building after touchdown: 5 made 3 of 4 first moves of step4cm
@@ -286,6 +301,7 @@ class ExecuteSettings:
     replan_slip_tolerance_m: float | None = 0.010
     replan_stance_slack_m: float | None = 0.010
     replan_rise_clearance_m: float | None = None
+    stuck_partner_back_dx: tuple[float, ...] = ()
     # What a record written before a field existed ran with (`from_record`).
     BEFORE_FIELDS_EXISTED: ClassVar[dict[str, Any]] = {"frame_gain": 0.0, "other_feet_when_stuck": False,
                                                        "replan_fallback_width": None, "replan_slip_tolerance_m": None,
@@ -293,7 +309,7 @@ class ExecuteSettings:
                                                        # readings there); the suites run mild and hard
                                                        "estimator": "odometry", "touchdown_guard": False,
                                                        "progress_window": None, "replan_stance_slack_m": None,
-                                                       "replan_rise_clearance_m": None}
+                                                       "replan_rise_clearance_m": None, "stuck_partner_back_dx": ()}
     settle_control_steps: int = 1
     slip_tolerance_m: float = 0.030
     max_moves: int = 40
@@ -313,6 +329,10 @@ class ExecuteSettings:
         return cls(**{**cls.BEFORE_FIELDS_EXISTED, **recorded})
 
     def __post_init__(self) -> None:
+        # A record's JSON list and a tuple are the same setting (frozen: set through object).
+        object.__setattr__(self, "stuck_partner_back_dx", tuple(float(dx) for dx in self.stuck_partner_back_dx))
+        if any(not dx < 0.0 for dx in self.stuck_partner_back_dx):
+            raise ValueError(f"stuck_partner_back_dx must be negative (behind the nominal place), got {self.stuck_partner_back_dx!r}")
         for name in ("plan_width", "replan_width", "replan_horizon", "max_moves", "frame_every", "settle_control_steps"):
             if int(getattr(self, name)) < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)!r}")
@@ -786,6 +806,11 @@ class ClosedLoopRun:
         failures, first_widths = result.failures, widths  # the least-failed move is the stuck foot's own
         root_failures = dict(sorted(failure_kinds(failures, depth=1).items()))
         skipped = 0
+        if not steps and self.settings.stuck_partner_back_dx and root_failures \
+                and max(root_failures, key=root_failures.get) == "unsupported":
+            backed = self.partner_back_search(root, expander, search)
+            if backed is not None:
+                result, steps, widths, skipped = backed
         # When no placement of the foot whose turn it is works, the next feet of the crawl order
         # are tried in its place (`other_feet_when_stuck`), before a least-failed move.
         for skip in range(1, 4 if self.settings.other_feet_when_stuck else 1):
@@ -804,6 +829,26 @@ class ClosedLoopRun:
         self.pending_replan = ReplanRecord(reason, wall, expander.moves, settled_m, widths, skipped, root_failures)
         self.adopt(steps, result.success)
         return bool(steps)
+
+    def partner_back_search(self, root: PlanState, expander: BeamExpander, search):
+        """`stuck_partner_back_dx`: the search from the turn of the stuck foot's partner (the
+        other foot at its end), whose children are the partner's back-steps; (result, steps,
+        widths, feet skipped) when its path also moves the stuck foot, else None."""
+        stuck = root.next_foot
+        partner = stuck ^ 1  # LEG_NAMES: lf, rf, lr, rr, so the foot beside it at the same end
+        skip = (CRAWL_ORDER.index(partner) - CRAWL_ORDER.index(stuck)) % len(CRAWL_ORDER)
+        start = replace(root, steps=root.steps + skip)
+        offsets = [(dx, dy) for dx in self.settings.stuck_partner_back_dx for dy in self.planner_settings.stride_dy]
+        expander.root_placements = (start, self.mdp.placements(start, offsets, first_index=self.mdp.settings.n_actions))
+        try:
+            result, steps, widths = search(start)
+        finally:
+            expander.root_placements = None
+        # The crawl from the partner reaches the stuck foot after (4 - skip) footsteps.
+        if len(steps) < len(CRAWL_ORDER) - skip + 1:
+            return None
+        steps[0] = replace(steps[0], source="replan_partner_back")
+        return result, steps, widths, skip
 
     @staticmethod
     def least_failed(failures) -> list[PlannedStep]:

@@ -155,6 +155,10 @@ class BeamExpander:
         self._made: dict[tuple[bytes, FootAction], Transition] = {}
         self._screened_seen: set[tuple[bytes, FootAction]] = set()
         self._simulated_here: set[tuple[bytes, FootAction]] = set()  # keys of `_made` this expander simulated
+        # (state, placements): that state's children are these placements instead of the MDP's
+        # grid (the closed loop's back-steps for a stuck foot's partner); the state is matched
+        # by identity, so only the search root it was made for gets them.
+        self.root_placements: tuple[PlanState, list[FootAction]] | None = None
 
     def made(self) -> MovesMade:
         """Every move this expander simulated or carried over, with the settings that judged it."""
@@ -163,10 +167,15 @@ class BeamExpander:
     def __call__(self, states: list[PlanState]) -> list[list[Transition]]:
         """Every placement of every state: screened ones (with the MDP's lookahead) as failed
         children, the others simulated."""
-        per_state = [self._screened(s, self.mdp.actions(s)) for s in states]
+        per_state = [self._screened(s, self._placements(s)) for s in states]
         todo = [(s, a) for s, pairs in zip(states, per_state) for a, known in pairs if known is None]
         simulated = iter(self.simulate(todo))
         return [[known if known is not None else next(simulated) for _, known in pairs] for pairs in per_state]
+
+    def _placements(self, state: PlanState) -> list[FootAction]:
+        if self.root_placements is not None and state is self.root_placements[0]:
+            return self.root_placements[1]
+        return self.mdp.actions(state)
 
     def _screened(self, state: PlanState, actions: list[FootAction]) -> list[tuple[FootAction, Transition | None]]:
         """Each action with its screened-out transition, or None to simulate it."""
