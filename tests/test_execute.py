@@ -565,21 +565,27 @@ def test_a_stuck_foot_held_by_the_diagonal_has_its_partner_step_back_first(cours
         finally:
             run.close()
 
+    # The shortest back-step first; its path moves the stuck foot, so it is taken.
     queue, steps_reached = replan((-0.05, -0.03), 3)
     (placements,) = offered
     grid = course["settings"]
-    assert [a.offset for a in placements] == [(dx, dy) for dx in (-0.05, -0.03) for dy in grid.stride_dy]
-    assert all(a.foot == partner for a in placements) and min(a.index for a in placements) == grid.n_actions
+    assert [a.offset for a in placements] == [(-0.03, dy) for dy in grid.stride_dy]
+    assert all(a.foot == partner for a in placements)
+    assert [a.index for a in placements] == list(range(grid.n_actions + len(grid.stride_dy), grid.n_actions + 2 * len(grid.stride_dy)))
     assert queue[0].source == "replan_partner_back" and queue[0].action in placements
     assert [s.source for s in queue[1:]] == ["replan"] * 2
     assert steps_reached == (CRAWL_ORDER.index(partner) - CRAWL_ORDER.index(stuck_foot)) % 4 == 2
-    # A path that ends before the stuck foot moves is not taken: the next foot of the crawl goes.
+    # A path that ends before the stuck foot moves is not taken: the next back-step is searched,
+    # then the next foot of the crawl goes.
+    offered.clear()
     queue, steps_reached = replan((-0.05, -0.03), 2)
-    assert len(offered) == 2 and steps_reached == 1 and queue[0].action.foot == CRAWL_ORDER[1]
+    assert [[a.offset[0] for a in placements][0] for placements in offered] == [-0.03, -0.05]
+    assert steps_reached == 1 and queue[0].action.foot == CRAWL_ORDER[1]
     assert all(s.source == "replan" for s in queue)
     # Off (the default): no partner search at all.
+    offered.clear()
     queue, steps_reached = replan((), 3)
-    assert len(offered) == 2 and steps_reached == 1
+    assert offered == [] and steps_reached == 1
 
 
 def test_stuck_partner_back_steps_are_behind_the_nominal_place_and_read_from_records():

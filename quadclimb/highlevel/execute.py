@@ -214,10 +214,11 @@ class ExecuteSettings:
             outside the triangle of the other three feet), the other foot at the same end of the
             body (the other rear foot for a rear one) steps back first: placements this far
             along the direction of travel from its nominal position (m, negative: behind it;
-            the grid's `stride_dy` across), below the grid's shortest stride. The search runs
-            from that foot's turn, and its path is taken only when it moves the stuck foot too
-            (the third footstep of the crawl from there); else the feet are passed over as
-            without it (`other_feet_when_stuck`). A foot left behind is held by the diagonal
+            the grid's `stride_dy` across), below the grid's shortest stride. A search runs
+            from that foot's turn for each back-step, the shortest first, and the first path
+            that moves the stuck foot too (the third footstep of the crawl from there) is
+            taken; else the feet are passed over as without it (`other_feet_when_stuck`).
+            A foot left behind is held by the diagonal
             of the two feet it does not share an end with: the forward placements of every
             foot of the grid walk that diagonal forward, and none moves it back. Measured on
             the four heights at `mild`, seed 20 (the committed run, out of progress with the
@@ -831,24 +832,32 @@ class ClosedLoopRun:
         return bool(steps)
 
     def partner_back_search(self, root: PlanState, expander: BeamExpander, search):
-        """`stuck_partner_back_dx`: the search from the turn of the stuck foot's partner (the
-        other foot at its end), whose children are the partner's back-steps; (result, steps,
-        widths, feet skipped) when its path also moves the stuck foot, else None."""
+        """`stuck_partner_back_dx`: searches from the turn of the stuck foot's partner (the other
+        foot at its end), whose root placements are the partner's back-steps, the shortest
+        first; (result, steps, widths, feet skipped) of the first whose path also moves the
+        stuck foot, else None. Shortest first, since every cm the partner steps back it must
+        climb again: taking the best path over all of them, the partner stepped 7 cm back, got
+        stuck there in turn and the two rear feet took turns stepping back (the four heights
+        at `mild`, seed 12, which climbed without the setting; session 28)."""
         stuck = root.next_foot
         partner = stuck ^ 1  # LEG_NAMES: lf, rf, lr, rr, so the foot beside it at the same end
         skip = (CRAWL_ORDER.index(partner) - CRAWL_ORDER.index(stuck)) % len(CRAWL_ORDER)
         start = replace(root, steps=root.steps + skip)
-        offsets = [(dx, dy) for dx in self.settings.stuck_partner_back_dx for dy in self.planner_settings.stride_dy]
-        expander.root_placements = (start, self.mdp.placements(start, offsets, first_index=self.mdp.settings.n_actions))
-        try:
-            result, steps, widths = search(start)
-        finally:
-            expander.root_placements = None
-        # The crawl from the partner reaches the stuck foot after (4 - skip) footsteps.
-        if len(steps) < len(CRAWL_ORDER) - skip + 1:
-            return None
-        steps[0] = replace(steps[0], source="replan_partner_back")
-        return result, steps, widths, skip
+        across = self.planner_settings.stride_dy
+        backs = self.settings.stuck_partner_back_dx
+        for k in sorted(range(len(backs)), key=lambda k: -backs[k]):
+            # Indices past the grid's, one block of `across` per back-step of the setting.
+            first_index = self.mdp.settings.n_actions + k * len(across)
+            expander.root_placements = (start, self.mdp.placements(start, [(backs[k], dy) for dy in across], first_index))
+            try:
+                result, steps, widths = search(start)
+            finally:
+                expander.root_placements = None
+            # The crawl from the partner reaches the stuck foot after (4 - skip) footsteps.
+            if len(steps) >= len(CRAWL_ORDER) - skip + 1:
+                steps[0] = replace(steps[0], source="replan_partner_back")
+                return result, steps, widths, skip
+        return None
 
     @staticmethod
     def least_failed(failures) -> list[PlannedStep]:
