@@ -588,6 +588,15 @@ def test_a_stuck_foot_held_by_the_diagonal_has_its_partner_step_back_first(cours
     assert offered == [] and steps_reached == 1
 
 
+def test_only_a_foot_that_failed_mostly_for_want_of_support_has_its_partner_step_back():
+    # A foot held by the diagonal fails `unsupported`; one on a rim or near a riser fails the
+    # screens or the clearance, and stepping its partner back would not lift it.
+    assert ex.failed_mostly_unsupported({"on_edge": 3, "unsupported": 12})
+    assert not ex.failed_mostly_unsupported({"clearance": 9, "on_edge": 6})
+    assert not ex.failed_mostly_unsupported({"on_edge": 6, "unsupported": 6})  # the first of equal counts
+    assert not ex.failed_mostly_unsupported({})
+
+
 def test_stuck_partner_back_steps_are_behind_the_nominal_place_and_read_from_records():
     assert ex.ExecuteSettings(stuck_partner_back_dx=[-0.07, -0.05]).stuck_partner_back_dx == (-0.07, -0.05)
     assert ex.ExecuteSettings.from_record({}).stuck_partner_back_dx == ()  # records from before: off

@@ -523,6 +523,13 @@ class ReplanRecord:
     root_failures: dict[str, int]
 
 
+def failed_mostly_unsupported(root_failures: dict[str, int]) -> bool:
+    """Whether the placements of a foot that could be placed nowhere failed most often
+    `unsupported` ({kind: count}, the first of equal counts in the record's sorted order): the
+    foot `stuck_partner_back_dx` steps a partner back for."""
+    return bool(root_failures) and max(root_failures, key=root_failures.get) == "unsupported"
+
+
 def guarded_goal(goal: np.ndarray, foot: np.ndarray, target: Sequence[float], depth: float) -> np.ndarray:
     """The goal (3,) m of a moving foot aimed `depth` below its mapped `target` that touches the
     terrain with its centre at `foot` (3,) m, estimated (`ExecuteSettings.touchdown_guard`). A
@@ -807,8 +814,7 @@ class ClosedLoopRun:
         failures, first_widths = result.failures, widths  # the least-failed move is the stuck foot's own
         root_failures = dict(sorted(failure_kinds(failures, depth=1).items()))
         skipped = 0
-        if not steps and self.settings.stuck_partner_back_dx and root_failures \
-                and max(root_failures, key=root_failures.get) == "unsupported":
+        if not steps and self.settings.stuck_partner_back_dx and failed_mostly_unsupported(root_failures):
             backed = self.partner_back_search(root, expander, search)
             if backed is not None:
                 result, steps, widths, skipped = backed
