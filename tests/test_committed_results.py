@@ -200,3 +200,33 @@ def test_the_rise_clearances_measurement_is_the_committed_records():
     assert tally("mild", range(1, 11)) == (78, 78, 0, 0, 80)
     assert tally("hard", range(11, 21)) == (40, 38, 7, 5, 80)
     assert tally("mild", range(11, 21)) == (71, 71, 0, 0, 80)
+
+
+def test_the_partner_back_steps_measurement_is_the_committed_records(monkeypatch: pytest.MonkeyPatch):
+    """`ExecuteSettings.stuck_partner_back_dx` and docs/execution_format.md, "Session 28":
+    scripts/partner_back_runs.py's tallies of results/robustness_partner/ (the 80 committed
+    closed-loop runs it can change, made again with it) against the committed runs (records
+    only): (climbs with it, climbs without, won, lost, runs, runs made again) per level and ten
+    seeds, every run it can change made."""
+    import importlib.util
+    import sys
+
+    spec = importlib.util.spec_from_file_location("partner_back_runs", ROOT / "scripts" / "partner_back_runs.py")
+    partner = importlib.util.module_from_spec(spec)
+    monkeypatch.setitem(sys.modules, "partner_back_runs", partner)
+    spec.loader.exec_module(partner)
+    out = ROOT / "results" / "robustness_partner"
+    changeable = partner.changeable(partner.committed_runs())
+    assert len(changeable) == 80 and all(partner.destination(out, p).is_file() for p in changeable)
+    assert partner.tallies(out) == {
+        ("hard", "1-10"): (41, 37, 5, 1, 80, 24),
+        ("hard", "11-20"): (43, 38, 6, 1, 80, 41),
+        ("mild", "1-10"): (77, 78, 0, 1, 80, 5),
+        ("mild", "11-20"): (75, 71, 5, 1, 80, 10),
+    }
+    # Each run made again is the committed run's job with the setting and nothing else changed.
+    for path in changeable:
+        made = read_data_file(partner.destination(out, path))["inputs"]
+        committed = read_data_file(path)["inputs"]
+        assert made["execute_settings"].pop("stuck_partner_back_dx") == partner.BACK_DX
+        assert made == committed
