@@ -74,6 +74,8 @@ UNRECORDED_BLAS_KERNELS = "unrecorded (an AVX-512 OpenBLAS kernel, presumably Sk
 # kernels while numpy runs AVX-512, and there the robustness suite's runs differed from the
 # first footstep on (session 28). The kernel names whose CPUs run numpy's AVX-512 code:
 AVX512_BLAS_KERNELS = ("SkylakeX", "Cooperlake", "SapphireRapids")
+
+
 def _numpy_dispatch() -> tuple[list[str], dict[str, bool]]:
     """numpy's dispatch targets (the SIMD levels its loops were built for beyond the baseline)
     and its CPU features as this process runs them; empty where numpy does not say."""

@@ -29,8 +29,9 @@ directory of that name, without its trajectory.npz, ~0.3 MB each, which
 `quadclimb execute --obstacle <terrain> --noise <level> --seed <k> --plan <cell>/plan.json`
 remakes bit for bit where `artifacts.blas_kernels` is the one recorded), with its `inputs` (the
 nominal plan's hashes, the level file's, the seed, the mode, the execute settings, the
-controller, the value, the BLAS kernels and numpy's SIMD code, the package version): a rerun keeps every finished run whose inputs are today's and recomputes the rest, so
-the robustness part of a suite resumes across sittings like its cells. Runs go through the
+controller, the value, the BLAS kernels and numpy's SIMD code, the package version): a rerun
+keeps every finished run whose inputs are today's and recomputes the rest, so the robustness
+part of a suite resumes across sittings like its cells. Runs go through the
 suite's executor one per worker (each with a serial executor for its replans): a run's record
 does not depend on the number of workers (`execute`'s determinism).
 """

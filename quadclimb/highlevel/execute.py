@@ -217,14 +217,15 @@ class ExecuteSettings:
             the grid's `stride_dy` across), below the grid's shortest stride. A search runs
             from that foot's turn for each back-step, the shortest first, and the first path
             that moves the stuck foot too (the third footstep of the crawl from there) is
-            taken; else the feet are passed over as without it (`other_feet_when_stuck`).
-            A foot left behind is held by the diagonal
-            of the two feet it does not share an end with: the forward placements of every
-            foot of the grid walk that diagonal forward, and none moves it back. Measured on
-            the four heights at `mild`, seed 20 (the committed run, out of progress with the
-            left rear foot on the 1.5 cm box): all 15 of its placements failed `unsupported`,
-            and after the right rear foot stepped 7 cm behind its nominal place 12 of them
-            reached (session 28, docs/execution_format.md).
+            taken; else the feet are passed over as without it (`other_feet_when_stuck`). A
+            foot left behind is held by the diagonal of the two feet it does not share an end
+            with: the forward placements of every foot of the grid walk that diagonal forward,
+            and none moves it back. Measured on the four heights at `mild`, seed 20 (the
+            committed run, out of progress with the left rear foot on the 1.5 cm box): all 15
+            of its placements failed `unsupported`, and after the right rear foot stepped 7 cm
+            behind its nominal place 12 of them reached. On the 80 committed suite runs it can
+            change, over seeds 1-20: `mild` 152 of 160 climbs against 149, `hard` 84 against
+            75 (session 28, docs/execution_format.md, `scripts/partner_back_runs.py`).
         settle_control_steps: consecutive control steps a foot must touch within the goal
             tolerance for its move to be reached (`MoveLimits.settle_control_steps`). More
             keeps the targets building after touchdown: 5 made 3 of 4 first moves of step4cm
@@ -849,7 +850,7 @@ class ClosedLoopRun:
         partner = stuck ^ 1  # LEG_NAMES: lf, rf, lr, rr, so the foot beside it at the same end
         skip = (CRAWL_ORDER.index(partner) - CRAWL_ORDER.index(stuck)) % len(CRAWL_ORDER)
         start = replace(root, steps=root.steps + skip)
-        across = self.planner_settings.stride_dy
+        across = self.mdp.settings.stride_dy
         backs = self.settings.stuck_partner_back_dx
         for k in sorted(range(len(backs)), key=lambda k: -backs[k]):
             # Indices past the grid's, one block of `across` per back-step of the setting.
