@@ -1,7 +1,7 @@
 """Tests of quadclimb.highlevel.replay: loading and checking a plan, open-loop replay, media.
 
 The plan replayed here is real: four single-foot moves (crawl order LF, RR, RF, LR, each foot
-2 cm forward) on flat ground with `DEFAULT_INITIAL`, run the way the planner runs them (each
+2 cm forward) on flat ground with `PARAMS`, run the way the planner runs them (each
 footstep restarts from the previous one's `CompactState`), written in the documented plan
 format by a small helper below.
 """
@@ -23,17 +23,24 @@ from quadclimb.highlevel import plan_io
 from quadclimb.highlevel import replay as rp
 from quadclimb.kinematics import get_kinematics
 from quadclimb.lowlevel.move import move_foot
-from quadclimb.lowlevel.params import DEFAULT_INITIAL
+from quadclimb.lowlevel.params import load_params
 from quadclimb.robot import CRAWL_ORDER, LEG_NAMES, load_robot
 from quadclimb.scenarios import NoiseModel
 from quadclimb.sim import World
 
 STRIDE = 0.02  # m forward per footstep
+# A trained controller pinned to a committed file (as tests/test_execute.py's). The hand-set
+# `DEFAULT_INITIAL` came within 0.1 mm of the 1 cm slip limit on these moves: where numpy's
+# AVX-512 code changes the last bits (an AMD Zen 5: README, "The CPU is part of a result") its
+# fourth move ended in a support slip, and the tests here are of the replay, not of that margin.
+# This one keeps its support feet within 6.7 mm on either machine.
+PARAMS = load_params(Path(__file__).resolve().parents[1] / "results" / "lowlevel_eval" / "lowlevel_before_issue11.yaml")
 
 # Continuous replay vs the planner's own measurements. The planner drops contact manifolds at
 # every footstep start (set_compact_state); a continuous replay keeps them, so footstep 0 is
-# bit-identical and later ones drift. Measured on this plan: base 1.13 mm, feet 1.44 mm, joints
-# 5.2 mrad; other 4-move gaits on flat ground gave up to 3.8 mm (base) and 4.3 mm (feet) — the
+# bit-identical and later ones drift. Measured on this plan: base 0.6-0.7 mm, feet 0.4-0.8 mm,
+# joints 4.0-6.3 mrad (numpy's AVX2 and AVX-512 code; 1.13 mm, 1.44 mm and 5.2 mrad with the
+# hand-set controller); other 4-move gaits on flat ground gave up to 3.8 mm (base) and 4.3 mm (feet) — the
 # scale of the ~2 mm stance-foot creep per move DESIGN.md reports. 5 mm / 0.03 rad leaves room
 # for that spread while still failing on a wrong row order, a missing row or other settings.
 BASE_TOL_M = 0.005
@@ -51,7 +58,7 @@ def run_moves(cfg, moves):
             world.set_compact_state(state)
             goal = kin.foot_positions(world.omega())[foot] + np.array([dx, 0.0, 0.0])
             goal[2] = world.robot.foot_radius
-            outcomes.append(move_foot(world, foot, goal, DEFAULT_INITIAL, np.random.default_rng(0)))
+            outcomes.append(move_foot(world, foot, goal, PARAMS, np.random.default_rng(0)))
             state = world.compact_state()
         omega = world.omega()
         feet = kin.foot_positions(omega)
@@ -101,7 +108,7 @@ def write_plan(out: Path, cfg, settings, root, moves, outcomes, end) -> Path:
         "trajectory": npz.name,
         "trajectory_sha256": sha256_file(npz),
         "settings": {"gamma": 0.9},
-        "params": {**DEFAULT_INITIAL.to_dict(), "pitch_weight": 0.0},
+        "params": PARAMS.to_record(),
     }
     prov = provenance(command="test_replay", seed=0, configs={"obstacle": cfg.path})
     return write_artifact(out / "plan.json", "footstep_plan", payload, prov)
