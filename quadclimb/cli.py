@@ -634,8 +634,12 @@ def execute_command(
         Optional[list[float]],
         typer.Option(help="m behind its nominal place (repeat for more): when a replan's foot can be placed nowhere, "
                      "mostly for want of support, the other foot at its end steps back this far first, if the foot "
-                     "then moves (default: off).", min=0.0),
+                     "then moves (default: " + ", ".join(f"{-dx:g}" for dx in ExecuteSettings.stuck_partner_back_dx)
+                     + "; --no-partner-back: never).", min=0.0),
     ] = None,
+    no_partner_back: Annotated[
+        bool, typer.Option("--no-partner-back", help="A stuck foot's partner never steps back (the loop before session 28).")
+    ] = False,
     clearance: ClearanceOption = None,
     edge_clearance: EdgeClearanceOption = None,
     perturbed_worlds: PerturbedWorldsOption = None,
@@ -664,11 +668,19 @@ def execute_command(
     with interruptible("no execution record written (the run had not started)"), bad_input_exits():
         if any(not m > 0.0 for m in stuck_partner_back or ()):
             raise ConfigError("<command line>", "--stuck-partner-back", f"m > 0 behind the nominal place, got {stuck_partner_back}")
+        if no_partner_back and stuck_partner_back:
+            raise ConfigError("<command line>", "--no-partner-back", "no --stuck-partner-back with it")
+        if no_partner_back:
+            partner_back: tuple[float, ...] = ()
+        elif stuck_partner_back:
+            partner_back = tuple(-m for m in stuck_partner_back)
+        else:
+            partner_back = ExecuteSettings.stuck_partner_back_dx
         settings = ExecuteSettings(plan_width=beam_width, replan_width=replan_width, replan_horizon=replan_horizon,
                                    replan_fallback_width=replan_fallback_width or None, replay_targets=replay_targets,
                                    estimator=estimator.value, replan_stance_slack_m=replan_stance_slack,
                                    replan_rise_clearance_m=replan_rise_clearance,
-                                   stuck_partner_back_dx=tuple(-m for m in stuck_partner_back or ()))
+                                   stuck_partner_back_dx=partner_back)
         with progress_bars(quiet) as bars, _executor(ctx, workers, backend, ray_address) as executor:
             steps = bars.add("footsteps", total=settings.max_moves)
             result = run_execute(

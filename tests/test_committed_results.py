@@ -138,9 +138,9 @@ def test_value_fit_is_reproduced_from_the_labels():
 
 def test_the_readmes_count_of_stuck_runs_is_the_committed_records(monkeypatch: pytest.MonkeyPatch):
     """README "What the controller withstands, plainly": scripts/stuck_runs.py on the committed robustness
-    runs (records only, nothing simulated; session 26's closed-loop runs, with the replans'
-    stance limit) finds the runs out of moves stuck behind a foot: the 1 at `mild`, 20 of the 22
-    at `hard`."""
+    runs (records only, nothing simulated; session 28's closed-loop runs, with the replans'
+    stance limit and the partner back-step) finds the runs out of moves stuck behind a foot: the
+    2 at `mild`, 11 of the 14 at `hard`."""
     import importlib.util
     import sys
 
@@ -149,18 +149,19 @@ def test_the_readmes_count_of_stuck_runs_is_the_committed_records(monkeypatch: p
     monkeypatch.setitem(sys.modules, "stuck_runs", stuck_runs)  # its dataclass looks its module up there
     spec.loader.exec_module(stuck_runs)
     mild, hard = (stuck_runs.count_stuck(ROOT / "results" / "robustness", level) for level in ("mild", "hard"))
-    assert (len(mild.stuck), mild.out_of_moves) == (1, 1)
-    assert (len(hard.stuck), hard.out_of_moves) == (20, 22)
-    assert sum(1 for obstacle, _, _ in hard.stuck if obstacle.startswith("step")) == 6
-    assert hard.root_failures.most_common(1) == [("on_edge", 588)]
+    assert (len(mild.stuck), mild.out_of_moves) == (2, 2)
+    assert (len(hard.stuck), hard.out_of_moves) == (11, 14)
+    assert sum(1 for obstacle, _, _ in hard.stuck if obstacle.startswith("step")) == 2
+    assert hard.root_failures.most_common(2) == [("clearance", 367), ("on_edge", 326)]
 
 
-def test_the_readmes_stance_counts_are_the_committed_records():
-    """README "What the controller withstands, plainly": scripts/stance_lengths.py on the committed
-    robustness runs (records only; session 26's, whose replans hold the stance to the plan's
-    longest plus 1 cm): at `hard` the longest stance went more than 1 cm past the plan's in 5 of
-    the 22 runs out of moves and in 3 of the 37 climbs (in 25 of 28 and 8 of 31 without the
-    limit); at `mild` on seeds 11-20 in 1 of the 6 runs out of moves and 1 of the 71 climbs."""
+def test_the_stance_counts_are_the_committed_records():
+    """scripts/stance_lengths.py on the committed robustness runs (records only; session 28's,
+    whose replans hold the stance to the plan's longest plus 1 cm and step a stuck foot's
+    partner back): at `hard` the longest stance went more than 1 cm past the plan's in 7 of the
+    14 runs out of moves and in 6 of the 41 climbs; at `mild` on seeds 11-20 in 2 of the 3 runs
+    out of moves and 3 of the 75 climbs. (Session 26's runs, README "What the controller
+    withstands, plainly": 5 of 22 and 3 of 37, and 1 of 6 and 1 of 71.)"""
     import importlib.util
 
     spec = importlib.util.spec_from_file_location("stance_lengths", ROOT / "scripts" / "stance_lengths.py")
@@ -172,9 +173,9 @@ def test_the_readmes_stance_counts_are_the_committed_records():
         return {name: (sum(e > 0.01 for e in values), len(values)) for name, values in excess.items()}
 
     hard = past_1cm("robustness", "hard")
-    assert hard["out of moves"] == (5, 22) and hard["climbed"] == (3, 37)
+    assert hard["out of moves"] == (7, 14) and hard["climbed"] == (6, 41)
     later = past_1cm("robustness_seeds11_20", "mild")
-    assert later["out of moves"] == (1, 6) and later["climbed"] == (1, 71)
+    assert later["out of moves"] == (2, 3) and later["climbed"] == (3, 75)
 
 
 def closed_loop_climbs(results: str) -> dict[tuple[str, str, int], bool]:
@@ -185,48 +186,16 @@ def closed_loop_climbs(results: str) -> dict[tuple[str, str, int], bool]:
 
 def test_the_rise_clearances_measurement_is_the_committed_records():
     """`ExecuteSettings.replan_rise_clearance_m` and docs/execution_format.md, "Session 27": the
-    closed-loop runs of results/robustness_rise/ (20 mm) against the same worlds without it (the
-    committed runs of results/robustness/ and results/robustness_seeds11_20/), run by run:
-    (climbs with it, climbs without, won, lost, runs) per level and ten seeds. Records only."""
+    closed-loop climbs of results/robustness_rise/ (20 mm, the loop of session 27) per level and
+    ten seeds. The runs they were compared with, run by run, are the suites' of that loop (in git
+    at ca33828; session 28's partner back-step changed 80 of them since). Records only."""
     rise = closed_loop_climbs("robustness_rise")
-    without = closed_loop_climbs("robustness") | closed_loop_climbs("robustness_seeds11_20")
 
-    def tally(level: str, seeds: range) -> tuple[int, int, int, int, int]:
+    def climbs(level: str, seeds: range) -> tuple[int, int]:
         keys = [k for k in rise if k[1] == level and k[2] in seeds]
-        return (sum(rise[k] for k in keys), sum(without[k] for k in keys), sum(rise[k] and not without[k] for k in keys),
-                sum(without[k] and not rise[k] for k in keys), len(keys))
+        return sum(rise[k] for k in keys), len(keys)
 
-    assert tally("hard", range(1, 11)) == (41, 37, 10, 6, 80)
-    assert tally("mild", range(1, 11)) == (78, 78, 0, 0, 80)
-    assert tally("hard", range(11, 21)) == (40, 38, 7, 5, 80)
-    assert tally("mild", range(11, 21)) == (71, 71, 0, 0, 80)
-
-
-def test_the_partner_back_steps_measurement_is_the_committed_records(monkeypatch: pytest.MonkeyPatch):
-    """`ExecuteSettings.stuck_partner_back_dx` and docs/execution_format.md, "Session 28":
-    scripts/partner_back_runs.py's tallies of results/robustness_partner/ (the 80 committed
-    closed-loop runs it can change, made again with it) against the committed runs (records
-    only): (climbs with it, climbs without, won, lost, runs, runs made again) per level and ten
-    seeds, every run it can change made."""
-    import importlib.util
-    import sys
-
-    spec = importlib.util.spec_from_file_location("partner_back_runs", ROOT / "scripts" / "partner_back_runs.py")
-    partner = importlib.util.module_from_spec(spec)
-    monkeypatch.setitem(sys.modules, "partner_back_runs", partner)
-    spec.loader.exec_module(partner)
-    out = ROOT / "results" / "robustness_partner"
-    changeable = partner.changeable(partner.committed_runs())
-    assert len(changeable) == 80 and all(partner.destination(out, p).is_file() for p in changeable)
-    assert partner.tallies(out) == {
-        ("hard", "1-10"): (41, 37, 5, 1, 80, 24),
-        ("hard", "11-20"): (43, 38, 6, 1, 80, 41),
-        ("mild", "1-10"): (77, 78, 0, 1, 80, 5),
-        ("mild", "11-20"): (75, 71, 5, 1, 80, 10),
-    }
-    # Each run made again is the committed run's job with the setting and nothing else changed.
-    for path in changeable:
-        made = read_data_file(partner.destination(out, path))["inputs"]
-        committed = read_data_file(path)["inputs"]
-        assert made["execute_settings"].pop("stuck_partner_back_dx") == partner.BACK_DX
-        assert made == committed
+    assert climbs("hard", range(1, 11)) == (41, 80)
+    assert climbs("mild", range(1, 11)) == (78, 80)
+    assert climbs("hard", range(11, 21)) == (40, 80)
+    assert climbs("mild", range(11, 21)) == (71, 80)

@@ -42,7 +42,9 @@ runner = CliRunner()
 PINNED_PARAMS_FILE = Path(__file__).resolve().parents[1] / "results" / "lowlevel_eval" / "lowlevel_before_issue11.yaml"
 VALUE = configs_dir() / "params" / "value.yaml"
 NOISE_DIR = configs_dir() / "noise"
-SMALL = ex.ExecuteSettings(plan_width=1, replan_width=2, replan_horizon=2, max_moves=16)
+# Without the partner back-step (session 28), as the tests of the loop before it ran; its own
+# tests below turn it on.
+SMALL = ex.ExecuteSettings(plan_width=1, replan_width=2, replan_horizon=2, max_moves=16, stuck_partner_back_dx=())
 # Record fields that time the run on this machine: everything else must repeat exactly.
 WALL_FIELDS = ("planning_wall_s", "nominal_plan_wall_s", "wall_s")
 
@@ -274,6 +276,9 @@ def test_the_stuck_partners_back_steps_are_given_on_the_command_line(course, tmp
     assert zero.exit_code == 2 and not (tmp_path / "other").exists()
     (line,) = zero.stderr.splitlines()
     assert "--stuck-partner-back" in line and "Traceback" not in zero.output
+    both = runner.invoke(app, ["execute", "--obstacle", str(course["terrain"].path), "--noise", "none", "--seed", "0",
+                               "--workers", "1", "--stuck-partner-back", "0.05", "--no-partner-back", "-o", str(tmp_path / "other")])
+    assert both.exit_code == 2 and "--no-partner-back" in both.stderr and not (tmp_path / "other").exists()
 
 
 def test_a_bad_noise_file_is_one_line_and_exit_2(course, tmp_path: Path):
@@ -600,6 +605,7 @@ def test_only_a_foot_that_failed_mostly_for_want_of_support_has_its_partner_step
 def test_stuck_partner_back_steps_are_behind_the_nominal_place_and_read_from_records():
     assert ex.ExecuteSettings(stuck_partner_back_dx=[-0.07, -0.05]).stuck_partner_back_dx == (-0.07, -0.05)
     assert ex.ExecuteSettings.from_record({}).stuck_partner_back_dx == ()  # records from before: off
+    assert ex.ExecuteSettings().stuck_partner_back_dx == (-0.07, -0.05, -0.03)  # on since session 28
     with pytest.raises(ValueError, match="stuck_partner_back_dx"):
         ex.ExecuteSettings(stuck_partner_back_dx=(0.01,))
 

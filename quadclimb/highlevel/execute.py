@@ -209,9 +209,10 @@ class ExecuteSettings:
             that succeeds in the planner's world, search again from the same state with the
             next feet of the crawl order (up to three), and go on from the one that moves;
             only when none does is the stuck foot's least-failed placement tried.
-        stuck_partner_back_dx: opt-in (empty: off). When a replan finds no placement of the foot
-            whose turn it is and most of them failed `unsupported` (lifting it puts the CG
-            outside the triangle of the other three feet), the other foot at the same end of the
+        stuck_partner_back_dx: on from session 28 (empty: off). When a replan finds no
+            placement of the foot whose turn it is and most of them failed `unsupported`
+            (lifting it puts the CG outside the triangle of the other three feet), the other
+            foot at the same end of the
             body (the other rear foot for a rear one) steps back first: placements this far
             along the direction of travel from its nominal position (m, negative: behind it;
             the grid's `stride_dy` across), below the grid's shortest stride. A search runs
@@ -223,9 +224,9 @@ class ExecuteSettings:
             and none moves it back. Measured on the four heights at `mild`, seed 20 (the
             committed run, out of progress with the left rear foot on the 1.5 cm box): all 15
             of its placements failed `unsupported`, and after the right rear foot stepped 7 cm
-            behind its nominal place 12 of them reached. On the 80 committed suite runs it can
-            change, over seeds 1-20: `mild` 152 of 160 climbs against 149, `hard` 84 against
-            75 (session 28, docs/execution_format.md, `scripts/partner_back_runs.py`).
+            behind its nominal place 12 of them reached. Over the robustness suites' seeds
+            1-20 it changed 80 of the 320 closed-loop runs: `mild` 152 of 160 climbs against
+            149, `hard` 84 against 75 (session 28, docs/execution_format.md).
         settle_control_steps: consecutive control steps a foot must touch within the goal
             tolerance for its move to be reached (`MoveLimits.settle_control_steps`). More
             keeps the targets building after touchdown: 5 made 3 of 4 first moves of step4cm
@@ -303,7 +304,7 @@ class ExecuteSettings:
     replan_slip_tolerance_m: float | None = 0.010
     replan_stance_slack_m: float | None = 0.010
     replan_rise_clearance_m: float | None = None
-    stuck_partner_back_dx: tuple[float, ...] = ()
+    stuck_partner_back_dx: tuple[float, ...] = (-0.07, -0.05, -0.03)
     # What a record written before a field existed ran with (`from_record`).
     BEFORE_FIELDS_EXISTED: ClassVar[dict[str, Any]] = {"frame_gain": 0.0, "other_feet_when_stuck": False,
                                                        "replan_fallback_width": None, "replan_slip_tolerance_m": None,
