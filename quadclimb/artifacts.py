@@ -89,18 +89,23 @@ def _numpy_dispatch() -> tuple[list[str], dict[str, bool]]:
     return list(__cpu_dispatch__), dict(__cpu_features__)
 
 
+def _avx512(targets: list[str]) -> list[str]:
+    return [t for t in targets if t == "X86_V4" or t.startswith("AVX512")]
+
+
 def numpy_avx512_targets() -> list[str]:
     """numpy's AVX-512 dispatch targets ("X86_V4 AVX512_ICL AVX512_SPR" in numpy 2.4,
     "AVX512F ... AVX512_SKX ..." before): `NPY_DISABLE_CPU_FEATURES` set to them before numpy is
     imported keeps its AVX-512 code off, and the process computes as an AVX2 one. Naming a
     target this numpy does not dispatch to is an ImportWarning, so the list is this numpy's."""
-    return [t for t in _numpy_dispatch()[0] if t == "X86_V4" or t.startswith("AVX512")]
+    return _avx512(_numpy_dispatch()[0])
 
 
 def numpy_uses_avx512() -> bool | None:
     """Whether numpy's loops run AVX-512 code in this process (its dispatch targets, after
     `NPY_DISABLE_CPU_FEATURES`); None where numpy has none (not an x86 build)."""
-    targets, features = numpy_avx512_targets(), _numpy_dispatch()[1]
+    dispatch, features = _numpy_dispatch()
+    targets = _avx512(dispatch)
     if not targets:
         return None
     return any(features.get(t, False) for t in targets)

@@ -839,7 +839,8 @@ class ClosedLoopRun:
         self.adopt(steps, result.success)
         return bool(steps)
 
-    def partner_back_search(self, root: PlanState, expander: BeamExpander, search):
+    def partner_back_search(self, root: PlanState, expander: BeamExpander,
+                            search: Callable[[PlanState], tuple[Any, list[PlannedStep], list[int]]]):
         """`stuck_partner_back_dx`: searches from the turn of the stuck foot's partner (the other
         foot at its end), whose root placements are the partner's back-steps, the shortest
         first; (result, steps, widths, feet skipped) of the first whose path also moves the
