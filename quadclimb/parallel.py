@@ -28,6 +28,7 @@ import os
 import signal
 import socket
 import threading
+import time
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any, Protocol, TypeVar
@@ -117,11 +118,32 @@ class SerialExecutor:
 _WORKER_CONTEXTS: dict[Callable[[], Any], Any] = {}
 
 
+# s between a pool worker's checks that the process which started it is still alive.
+PARENT_CHECK_S = 1.0
+
+
 def _ignore_interrupts() -> None:
     """In each pool worker: Ctrl-C (SIGINT, sent to the terminal's whole process group) is the
     parent's to handle. It stops its map and shuts the pool down; a worker hit by it directly
     would die printing a traceback, and the interrupted command must print one line only."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _exit_when_orphaned(parent_pid: int) -> None:
+    """End this worker once the process that started it is gone. A parent killed outright
+    (SIGKILL, the OOM killer) never shuts its pool down, and each worker, holding its own end of
+    the task queue, would wait on that queue for ever (seen: both workers of a killed
+    `bench-suite` still there minutes later). The parent has nothing left to hand results to,
+    so the worker leaves at once, whatever it was running."""
+    while os.getppid() == parent_pid:
+        time.sleep(PARENT_CHECK_S)
+    os._exit(1)
+
+
+def _start_pool_worker(parent_pid: int) -> None:
+    """A pool worker's initializer: Ctrl-C left to the parent, and a watch on the parent."""
+    _ignore_interrupts()
+    threading.Thread(target=_exit_when_orphaned, args=(parent_pid,), name="quadclimb-parent-watch", daemon=True).start()
 
 
 def _call_in_worker(job: tuple[Callable[..., Any], Callable[[], Any] | None, Any]) -> Any:
@@ -142,7 +164,8 @@ class ProcessExecutor:
             raise ValueError("workers must be >= 1")
         self.workers = workers
         self._pool = ProcessPoolExecutor(
-            max_workers=workers, mp_context=multiprocessing.get_context("spawn"), initializer=_ignore_interrupts
+            max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
+            initializer=_start_pool_worker, initargs=(os.getpid(),),
         )
 
     def map(
