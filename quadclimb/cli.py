@@ -640,6 +640,12 @@ def execute_command(
     no_partner_back: Annotated[
         bool, typer.Option("--no-partner-back", help="A stuck foot's partner never steps back (the loop before session 28).")
     ] = False,
+    touch_map: Annotated[
+        Optional[float],
+        typer.Option(help="m: correct the planner's map by touch, moving a box's top to where the feet that landed on it "
+                     "measured it once they disagree with the map by more than this (default: the file's map throughout).",
+                     min=0.0),
+    ] = ExecuteSettings.touch_map_tolerance_m,
     clearance: ClearanceOption = None,
     edge_clearance: EdgeClearanceOption = None,
     perturbed_worlds: PerturbedWorldsOption = None,
@@ -680,7 +686,7 @@ def execute_command(
                                    replan_fallback_width=replan_fallback_width or None, replay_targets=replay_targets,
                                    estimator=estimator.value, replan_stance_slack_m=replan_stance_slack,
                                    replan_rise_clearance_m=replan_rise_clearance,
-                                   stuck_partner_back_dx=partner_back)
+                                   stuck_partner_back_dx=partner_back, touch_map_tolerance_m=touch_map)
         with progress_bars(quiet) as bars, _executor(ctx, workers, backend, ray_address) as executor:
             steps = bars.add("footsteps", total=settings.max_moves)
             result = run_execute(

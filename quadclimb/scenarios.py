@@ -405,8 +405,15 @@ def perturbed_terrain(terrain: TerrainConfig, noise: WorldNoise) -> TerrainConfi
         raise ValueError(
             f"noise drawn for {len(noise.box_offsets_m)} boxes, terrain {terrain.name!r} has {len(terrain.boxes)}"
         )
+    return terrain_with_boxes_moved(terrain, noise.box_offsets_m,
+                                    f"{terrain.name} with the terrain error of {noise.level.name} seed {noise.seed}")
+
+
+def terrain_with_boxes_moved(terrain: TerrainConfig, offsets_m, source: str) -> TerrainConfig:
+    """`terrain` with box k moved by `offsets_m[k]` = (dx, dy, dz) m, as `perturbed_terrain`
+    describes (a box on the ground keeps its bottom there). `source` names the result in errors."""
     boxes = []
-    for box, (dx, dy, dz) in zip(terrain.boxes, noise.box_offsets_m):
+    for box, (dx, dy, dz) in zip(terrain.boxes, offsets_m, strict=True):
         center, size = box.center + np.array([dx, dy, 0.0]), box.size.copy()
         if abs(box.bottom) <= GROUND_TOLERANCE:
             dz = max(dz, -0.5 * float(size[2]))
@@ -415,8 +422,7 @@ def perturbed_terrain(terrain: TerrainConfig, noise: WorldNoise) -> TerrainConfi
         else:
             center[2] += dz
         boxes.append({**box.to_dict(), "center": center, "size": size})
-    moved = {**terrain.to_dict(), "boxes": boxes}
-    return terrain_config_from_dict(moved, f"{terrain.name} with the terrain error of {noise.level.name} seed {noise.seed}")
+    return terrain_config_from_dict({**terrain.to_dict(), "boxes": boxes}, source)
 
 
 def estimate_state(level: NoiseLevel, omega: np.ndarray, rng: np.random.Generator) -> np.ndarray:

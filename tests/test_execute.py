@@ -245,13 +245,17 @@ def test_a_fall_is_exit_1_with_its_kind(course, tmp_path: Path):
     assert document["totals"]["stop_reason"] == "fall"
 
 
+def execute_the_course(course: dict, out: Path, *options: str):
+    """`quadclimb execute` of the course's plan at `none`, seed 0, with short replans and `options`."""
+    return runner.invoke(app, ["execute", "--obstacle", str(course["terrain"].path), "--noise", "none", "--seed", "0",
+                               "--plan", str(course["plan_json"]), "--workers", "1", "--params", str(course["params_path"]),
+                               "--replan-width", "1", "--replan-horizon", "1", *options, "-o", str(out)])
+
+
 def test_the_estimator_is_chosen_on_the_command_line(course, tmp_path: Path):
     # `--estimator readings` feeds the controller the readings (the true state at `none`); the
     # record says so, since it decides the run. An unknown estimator is refused before a run.
-    result = runner.invoke(app, ["execute", "--obstacle", str(course["terrain"].path), "--noise", "none",
-                                 "--seed", "0", "--plan", str(course["plan_json"]), "--workers", "1",
-                                 "--params", str(course["params_path"]), "--estimator", "readings",
-                                 "--replan-width", "1", "--replan-horizon", "1", "-o", str(tmp_path / "run")])
+    result = execute_the_course(course, tmp_path / "run", "--estimator", "readings")
     assert result.exit_code in (0, 1) and "Traceback" not in result.output, result.output
     document = read_artifact(tmp_path / "run" / "execution.json", ex.EXECUTION_KIND)
     assert document["settings"]["estimator"] == "readings"
@@ -263,11 +267,7 @@ def test_the_estimator_is_chosen_on_the_command_line(course, tmp_path: Path):
 def test_the_stuck_partners_back_steps_are_given_on_the_command_line(course, tmp_path: Path):
     # `--stuck-partner-back M` (m behind the nominal place, repeated) is the setting's negative
     # dx, recorded; a distance that is not behind is one line and exit 2, before a run.
-    result = runner.invoke(app, ["execute", "--obstacle", str(course["terrain"].path), "--noise", "none",
-                                 "--seed", "0", "--plan", str(course["plan_json"]), "--workers", "1",
-                                 "--params", str(course["params_path"]), "--stuck-partner-back", "0.07",
-                                 "--stuck-partner-back", "0.03", "--replan-width", "1", "--replan-horizon", "1",
-                                 "-o", str(tmp_path / "run")])
+    result = execute_the_course(course, tmp_path / "run", "--stuck-partner-back", "0.07", "--stuck-partner-back", "0.03")
     assert result.exit_code in (0, 1) and "Traceback" not in result.output, result.output
     document = read_artifact(tmp_path / "run" / "execution.json", ex.EXECUTION_KIND)
     assert document["settings"]["stuck_partner_back_dx"] == [-0.07, -0.03]
@@ -279,6 +279,18 @@ def test_the_stuck_partners_back_steps_are_given_on_the_command_line(course, tmp
     both = runner.invoke(app, ["execute", "--obstacle", str(course["terrain"].path), "--noise", "none", "--seed", "0",
                                "--workers", "1", "--stuck-partner-back", "0.05", "--no-partner-back", "-o", str(tmp_path / "other")])
     assert both.exit_code == 2 and "--no-partner-back" in both.stderr and not (tmp_path / "other").exists()
+
+
+def test_the_touch_maps_tolerance_is_given_on_the_command_line(course, tmp_path: Path):
+    # `--touch-map M` corrects the planner's map by touch (tests/test_touch_map.py), recorded; the
+    # flat course has no box to correct. A negative tolerance is exit 2 before a run.
+    result = execute_the_course(course, tmp_path / "run", "--touch-map", "0.002")
+    assert result.exit_code in (0, 1) and "Traceback" not in result.output, result.output
+    document = read_artifact(tmp_path / "run" / "execution.json", ex.EXECUTION_KIND)
+    assert document["settings"]["touch_map_tolerance_m"] == 0.002 and document["map_corrections"] == []
+    negative = runner.invoke(app, ["execute", "--obstacle", str(course["terrain"].path), "--noise", "none", "--seed", "0",
+                                   "--workers", "1", "--touch-map", "-0.001", "-o", str(tmp_path / "other")])
+    assert negative.exit_code == 2 and "--touch-map" in negative.output and not (tmp_path / "other").exists()
 
 
 def test_a_bad_noise_file_is_one_line_and_exit_2(course, tmp_path: Path):

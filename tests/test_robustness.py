@@ -380,12 +380,12 @@ def test_a_run_recorded_before_a_loop_setting_existed_is_stale(tmp_path: Path, a
     assert rb.load_run(path, current)[0] is not None
 
 
-@pytest.mark.parametrize("added", ["estimator", "replan_rise_clearance_m"])
+@pytest.mark.parametrize("added", ["estimator", "replan_rise_clearance_m", "touch_map_tolerance_m"])
 def test_a_run_recorded_before_a_setting_that_changes_nothing_by_default_is_kept(tmp_path: Path, added):
     # Before `ExecuteSettings.estimator` (session 21) the loop fed the controller the odometry
     # at every level but `none`, and the suites' robustness runs are at mild and hard: their
-    # records ran as today's default does. The opt-in rise clearance (session 27) is off by
-    # default, as the loop was before it.
+    # records ran as today's default does. The opt-in rise clearance (session 27) and map
+    # corrected by touch (session 29) are off by default, as the loop was before them.
     from dataclasses import asdict
 
     current = {"seed": 1, "execute_settings": json.loads(json.dumps(asdict(rb.EXECUTE_SETTINGS)))}

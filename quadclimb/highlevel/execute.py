@@ -22,6 +22,9 @@ estimated joints and the servo targets the robot holds) — when
 - `plan_exhausted`: the plan ran out before the goal (a receding-horizon plan does);
 - `goal_not_reached`: the plan ran out at the goal, but after resting on its last targets the
   robot does not climb by DESIGN.md's rule (a foot a few mm short, say).
+- `map_corrected`: with `ExecuteSettings.touch_map_tolerance_m`, a landed foot measured a box's
+  top farther from the planner's map than that (`touch_map.TouchedMap`); the replans search a
+  map with the box moved there from then on.
 A fall (`tip_over`, `non_foot_contact`, `numerical`) ends the run; so do `max_moves` moves, or
 `progress_window` footsteps in which the estimated body gets no farther (`no_progress`), each
 judged after a rest as at the end of a plan. Why this design, and the
@@ -44,6 +47,8 @@ noisy world, with every world setting a replay needs) and `summary.md`; the form
 from __future__ import annotations
 
 import math
+import shutil
+import tempfile
 import time
 from collections import Counter
 from collections.abc import Callable, Sequence
@@ -77,6 +82,7 @@ from quadclimb.highlevel.plan_io import (
 )
 from quadclimb.highlevel.planner import DEFAULT_FALLBACK_WIDTH, BeamExpander, plan_footsteps, widths_to_search
 from quadclimb.highlevel.search import SearchInterrupted, beam_search
+from quadclimb.highlevel.touch_map import TouchedMap
 from quadclimb.highlevel.value import load_value
 from quadclimb.kinematics import Kinematics, get_kinematics, stance_ik
 from quadclimb.lowlevel.move import FootMove, MoveLimits, MoveOutcome
@@ -107,6 +113,12 @@ STANDING_SNAP_M = 0.008
 # m: a touch within this horizontal distance of the target is the foot landing on the surface
 # under it (`ExecuteSettings.touchdown_guard`); farther it meets the rim or a face on the way.
 TOUCHDOWN_GUARD_RADIUS_M = 0.015
+# m: a landed foot's touch measures the box under it only this far inside its top face: the foot's
+# 8 mm radius and a few mm of landing and estimate error (`ExecuteSettings.touch_map_tolerance_m`).
+TOUCH_INSET_M = 0.015
+# m: a touch this much farther from the mapped top than the level's height error is of something
+# else (the estimate's few mm of height error beyond it).
+TOUCH_SLACK_M = 0.004
 # What the controller works from (`ExecuteSettings.estimator`).
 ESTIMATORS = ("odometry", "readings")
 
@@ -227,6 +239,14 @@ class ExecuteSettings:
             behind its nominal place 12 of them reached. Over the robustness suites' seeds
             1-20 it changed 80 of the 320 closed-loop runs: `mild` 152 of 160 climbs against
             149, `hard` 84 against 75 (session 28, docs/execution_format.md).
+        touch_map_tolerance_m: correct the planner's map by touch (`touch_map.TouchedMap`; None:
+            the file's map throughout). After every reached move the estimated centre of the foot
+            that landed, less its radius, measures the top of the box under it (at least
+            `TOUCH_INSET_M` inside its top face); once the median of a box's measurements is
+            farther than this from the top the map gives it, the replans (and the controller's
+            model of the terrain) use a map with that box's top moved there, and the plan being
+            followed, made on the old map, is replanned (`map_corrected`). The record lists the
+            corrections (`map_corrections`).
         settle_control_steps: consecutive control steps a foot must touch within the goal
             tolerance for its move to be reached (`MoveLimits.settle_control_steps`). More
             keeps the targets building after touchdown: 5 made 3 of 4 first moves of step4cm
@@ -305,6 +325,7 @@ class ExecuteSettings:
     replan_stance_slack_m: float | None = 0.010
     replan_rise_clearance_m: float | None = None
     stuck_partner_back_dx: tuple[float, ...] = (-0.07, -0.05, -0.03)
+    touch_map_tolerance_m: float | None = None
     # What a record written before a field existed ran with (`from_record`).
     BEFORE_FIELDS_EXISTED: ClassVar[dict[str, Any]] = {"frame_gain": 0.0, "other_feet_when_stuck": False,
                                                        "replan_fallback_width": None, "replan_slip_tolerance_m": None,
@@ -312,7 +333,8 @@ class ExecuteSettings:
                                                        # readings there); the suites run mild and hard
                                                        "estimator": "odometry", "touchdown_guard": False,
                                                        "progress_window": None, "replan_stance_slack_m": None,
-                                                       "replan_rise_clearance_m": None, "stuck_partner_back_dx": ()}
+                                                       "replan_rise_clearance_m": None, "stuck_partner_back_dx": (),
+                                                       "touch_map_tolerance_m": None}
     settle_control_steps: int = 1
     slip_tolerance_m: float = 0.030
     max_moves: int = 40
@@ -350,6 +372,8 @@ class ExecuteSettings:
             raise ValueError(f"replan_slip_tolerance_m must be > 0 or None, got {self.replan_slip_tolerance_m!r}")
         if self.replan_stance_slack_m is not None and not self.replan_stance_slack_m >= 0.0:
             raise ValueError(f"replan_stance_slack_m must be >= 0 or None, got {self.replan_stance_slack_m!r}")
+        if self.touch_map_tolerance_m is not None and not self.touch_map_tolerance_m >= 0.0:
+            raise ValueError(f"touch_map_tolerance_m must be >= 0 or None, got {self.touch_map_tolerance_m!r}")
         if self.replan_rise_clearance_m is not None and not self.replan_rise_clearance_m >= 0.0:
             raise ValueError(f"replan_rise_clearance_m must be >= 0 or None, got {self.replan_rise_clearance_m!r}")
         if self.replan_fallback_width is not None and int(self.replan_fallback_width) < 0:
@@ -687,6 +711,11 @@ class ClosedLoopRun:
         # and the controller's model of the terrain is this world's (the file's boxes).
         self.replan_settings = replan_planner_settings(planner_settings, settings)
         self.mdp = FootstepMDP(terrain, params, self.replan_settings)
+        self.touched: TouchedMap | None = None
+        if settings.touch_map_tolerance_m is not None:
+            self.touched = TouchedMap(terrain, Path(tempfile.mkdtemp(prefix="quadclimb-touch-map-")),
+                                      float(settings.touch_map_tolerance_m), TOUCH_INSET_M,
+                                      level.max_height_offset_m + TOUCH_SLACK_M)
         self.stance_limit_m: float | None = None  # the replans' `long_stance` limit, once a plan is adopted
         height_error = level.max_height_offset_m
         self.touchdown_depth = height_error if settings.touchdown_depth_m is None else settings.touchdown_depth_m
@@ -721,6 +750,27 @@ class ClosedLoopRun:
     def close(self) -> None:
         self.world.close()
         self.mdp.close()
+        if self.touched is not None:
+            shutil.rmtree(self.touched.directory, ignore_errors=True)
+
+    def touch(self, step: PlannedStep, estimate: np.ndarray) -> str | None:
+        """`touch_map_tolerance_m`: the foot that just landed measures the box under it; a map
+        corrected by it replaces the planner's world the replans search in (its stance limit
+        kept). The replan reason when the map changed (the plan followed was made on the old
+        one), else None."""
+        if self.touched is None:
+            return None
+        self.touched.touch(self.kin.foot_positions(estimate)[step.action.foot], self.world.robot.foot_radius)
+        before = len(self.touched.corrections)
+        corrected = self.touched.corrected(len(self.footsteps) - 1)
+        if corrected is None:
+            return None
+        self.mdp.close()
+        self.mdp = FootstepMDP(corrected, self.params, self.replan_settings)
+        if self.stance_limit_m is not None and self.mdp.lookahead is not None:
+            self.mdp.lookahead.max_stance_m = self.stance_limit_m
+        moved = ", ".join(f"{c['box']} {c['top_offset_m'] * 1e3:+.1f} mm" for c in self.touched.corrections[before:])
+        return f"map_corrected: {moved}"
 
     # -- what the robot senses ----------------------------------------------------------------
     def observe(self, measured: np.ndarray) -> np.ndarray:
@@ -1100,6 +1150,7 @@ class ClosedLoopRun:
             "nominal_plan": self.nominal_plan,
             "stance_limit_m": self.stance_limit_m,
             "robot_terrain": {"boxes": [b.to_dict() for b in self.robot_terrain.boxes]},
+            "map_corrections": [] if self.touched is None else self.touched.corrections,
             "success": self.outcome["success"],
             "failure_kind": self.outcome["failure_kind"],
             "reasons": self.outcome["reasons"],
@@ -1238,13 +1289,18 @@ class ClosedLoopRun:
             estimate = self.estimate_now()
             drift = self.drift(step, estimate)
             self.record_footstep(step, outcome, rows, estimate, drift)
+            map_corrected = self.touch(step, estimate)
             if on_footstep is not None:
                 on_footstep(self)
             if (stop := self.out_of_moves()) is not None:
                 self.judge_at_rest(stop)
                 return
             if self.queue and drift is not None and drift > settings.drift_tolerance_m:
-                if not self.replan(f"drift: {drift * 1e3:.1f} mm", estimate):
+                reason: str | None = f"drift: {drift * 1e3:.1f} mm"
+            else:
+                reason = map_corrected if self.queue else None
+            if reason is not None:
+                if not self.replan(reason, estimate):
                     self.finish(False, "stuck", ["every placement of the replan failed in the planner's world"], "stuck")
                     return
 
