@@ -14,7 +14,8 @@ Workers that need expensive state (a simulator per terrain, say) ask for it with
 picklable factory (usually a class) called once per worker on first use; `fn(context, item)` then
 gets that worker's instance. Contexts live exactly as long as the executor: the serial executor
 closes them in `close()`, a pool's worker processes take theirs with them when the pool shuts
-down, and a Ray executor's actors when it kills them. Nothing outlives the executor that made it.
+down, and a Ray executor's actors when it kills them. Nothing outlives the executor that made it,
+not even a parent killed outright: a pool worker whose parent is gone exits (`_exit_when_orphaned`).
 """
 
 from __future__ import annotations

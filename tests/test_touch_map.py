@@ -64,9 +64,8 @@ def test_a_box_moves_once_its_median_touch_leaves_the_map_by_more_than_the_toler
 
 def test_the_closed_loop_replans_on_the_map_its_feet_measured(tmp_path: Path):
     """A landed foot's estimate 5 mm above the step's top: the loop's planner world and the
-    controller's terrain model become the corrected map, the stance limit is kept, the loop is
-    told to replan (its plan was made on the old map), the record lists the correction, and the
-    map files go with the run."""
+    controller's terrain model become the corrected map, the stance limit is kept, the record
+    lists the correction, and the map files go with the run."""
     terrain = load_terrain(configs_dir() / "obstacles" / "step4cm.yaml")
     params = load_params(configs_dir() / "params" / "lowlevel.yaml")
     settings = ex.ExecuteSettings(touch_map_tolerance_m=0.002)
@@ -80,14 +79,14 @@ def test_the_closed_loop_replans_on_the_map_its_feet_measured(tmp_path: Path):
         step = ex.PlannedStep(FootAction(0, 0, (0.0, 0.0), (0.25, 0.1, 0.04)), None, None, "plan")
         run.footsteps.append({"status": "reached"})  # the footstep recorded, as `run` records it first
         before = run.mdp
-        assert run.touch(step, estimate) == "map_corrected: step +5.0 mm"
+        assert run.touch(step, estimate)
         assert run.mdp is not before and run.mdp.world.terrain.box_top_heights[0] == pytest.approx(0.045)
         assert run.mdp.lookahead.max_stance_m == 0.3
         assert run.payload()["map_corrections"] == [
             {"after_footstep": 0, "box": "step", "top_offset_m": pytest.approx(0.005), "touches": 1}]
         directory = run.touched.directory
         assert directory.is_dir()
-        assert run.touch(step, estimate) is None  # the same touch again: the map already agrees
+        assert not run.touch(step, estimate)  # the same touch again: the map already agrees
         assert len(run.payload()["map_corrections"]) == 1
     finally:
         run.close()

@@ -22,13 +22,11 @@ estimated joints and the servo targets the robot holds) — when
 - `plan_exhausted`: the plan ran out before the goal (a receding-horizon plan does);
 - `goal_not_reached`: the plan ran out at the goal, but after resting on its last targets the
   robot does not climb by DESIGN.md's rule (a foot a few mm short, say).
-- `map_corrected`: with `ExecuteSettings.touch_map_tolerance_m`, a landed foot measured a box's
-  top farther from the planner's map than that (`touch_map.TouchedMap`); the replans search a
-  map with the box moved there from then on.
-A fall (`tip_over`, `non_foot_contact`, `numerical`) ends the run; so do `max_moves` moves, or
-`progress_window` footsteps in which the estimated body gets no farther (`no_progress`), each
-judged after a rest as at the end of a plan. Why this design, and the
-measurements behind its numbers, are in `docs/execution_format.md`.
+With `ExecuteSettings.touch_map_tolerance_m` the replans search a map corrected by what the feet
+touched (`touch_map.TouchedMap`). A fall (`tip_over`, `non_foot_contact`, `numerical`) ends the
+run; so do `max_moves` moves, or `progress_window` footsteps in which the estimated body gets
+no farther (`no_progress`), each judged after a rest as at the end of a plan. Why this design,
+and the measurements behind its numbers, are in `docs/execution_format.md`.
 
 Success: `success.climb_failures` in the noisy world after the robot has rested
 `ExecuteSettings.rest_s` on its last servo targets (issue 12, item 3).
@@ -244,8 +242,11 @@ class ExecuteSettings:
             that landed, less its radius, measures the top of the box under it (at least
             `TOUCH_INSET_M` inside its top face); once the median of a box's measurements is
             farther than this from the top the map gives it, the replans (and the controller's
-            model of the terrain) use a map with that box's top moved there, and the plan being
-            followed, made on the old map, is replanned (`map_corrected`). The record lists the
+            model of the terrain) use a map with that box's top moved there. The plan being
+            followed is kept, and the replans that drift or a failed move call for search the
+            corrected map: a replan forced at each correction (the first footstep, as a rule)
+            trades the robust plan for a width-3 search, and on the first 16 `hard` runs tried
+            so (session 29) it climbed 10, as many as without the map. The record lists the
             corrections (`map_corrections`).
         settle_control_steps: consecutive control steps a foot must touch within the goal
             tolerance for its move to be reached (`MoveLimits.settle_control_steps`). More
@@ -753,24 +754,21 @@ class ClosedLoopRun:
         if self.touched is not None:
             shutil.rmtree(self.touched.directory, ignore_errors=True)
 
-    def touch(self, step: PlannedStep, estimate: np.ndarray) -> str | None:
+    def touch(self, step: PlannedStep, estimate: np.ndarray) -> bool:
         """`touch_map_tolerance_m`: the foot that just landed measures the box under it; a map
         corrected by it replaces the planner's world the replans search in (its stance limit
-        kept). The replan reason when the map changed (the plan followed was made on the old
-        one), else None."""
+        kept). True when the map changed."""
         if self.touched is None:
-            return None
+            return False
         self.touched.touch(self.kin.foot_positions(estimate)[step.action.foot], self.world.robot.foot_radius)
-        before = len(self.touched.corrections)
         corrected = self.touched.corrected(len(self.footsteps) - 1)
         if corrected is None:
-            return None
+            return False
         self.mdp.close()
         self.mdp = FootstepMDP(corrected, self.params, self.replan_settings)
         if self.stance_limit_m is not None and self.mdp.lookahead is not None:
             self.mdp.lookahead.max_stance_m = self.stance_limit_m
-        moved = ", ".join(f"{c['box']} {c['top_offset_m'] * 1e3:+.1f} mm" for c in self.touched.corrections[before:])
-        return f"map_corrected: {moved}"
+        return True
 
     # -- what the robot senses ----------------------------------------------------------------
     def observe(self, measured: np.ndarray) -> np.ndarray:
@@ -1289,18 +1287,14 @@ class ClosedLoopRun:
             estimate = self.estimate_now()
             drift = self.drift(step, estimate)
             self.record_footstep(step, outcome, rows, estimate, drift)
-            map_corrected = self.touch(step, estimate)
+            self.touch(step, estimate)
             if on_footstep is not None:
                 on_footstep(self)
             if (stop := self.out_of_moves()) is not None:
                 self.judge_at_rest(stop)
                 return
             if self.queue and drift is not None and drift > settings.drift_tolerance_m:
-                reason: str | None = f"drift: {drift * 1e3:.1f} mm"
-            else:
-                reason = map_corrected if self.queue else None
-            if reason is not None:
-                if not self.replan(reason, estimate):
+                if not self.replan(f"drift: {drift * 1e3:.1f} mm", estimate):
                     self.finish(False, "stuck", ["every placement of the replan failed in the planner's world"], "stuck")
                     return
 

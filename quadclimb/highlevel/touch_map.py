@@ -4,7 +4,7 @@ The closed loop replans in the planner's world, which is built from the terrain 
 world has every box a few mm off that file (`terrain_error`), and a box higher than the map is
 the commonest way a run fails at `hard`: over the robustness suites' 160 `hard` runs (seeds 1-20,
 session 28's loop), those whose first box stood more than 2 mm above the map climbed 26 of 72
-(42 of them falls), those more than 2 mm below it 42 of 56. A foot that lands on a box measures
+(30 fell), those within 2 mm of it 16 of 32, those more than 2 mm below it 42 of 56 (9 fell). A foot that lands on a box measures
 its top: the estimated foot, less the foot's radius. `TouchedMap` keeps those measurements per
 box and, once their median is farther than a tolerance from the top the map now gives the box,
 writes a terrain file with that box's top moved there (a box on the ground keeps its bottom on
