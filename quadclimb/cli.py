@@ -643,9 +643,12 @@ def execute_command(
     touch_map: Annotated[
         Optional[float],
         typer.Option(help="m: correct the planner's map by touch, moving a box's top to where the feet that landed on it "
-                     "measured it once they disagree with the map by more than this (default: the file's map throughout).",
-                     min=0.0),
-    ] = ExecuteSettings.touch_map_tolerance_m,
+                     f"measured it once they disagree with the map by more than this (default: {ExecuteSettings.touch_map_tolerance_m:g}; "
+                     "--no-touch-map: the file's map throughout).", min=0.0),
+    ] = None,
+    no_touch_map: Annotated[
+        bool, typer.Option("--no-touch-map", help="The planner's map stays the terrain file's (the loop before session 30).")
+    ] = False,
     clearance: ClearanceOption = None,
     edge_clearance: EdgeClearanceOption = None,
     perturbed_worlds: PerturbedWorldsOption = None,
@@ -682,11 +685,14 @@ def execute_command(
             partner_back = tuple(-m for m in stuck_partner_back)
         else:
             partner_back = ExecuteSettings.stuck_partner_back_dx
+        if no_touch_map and touch_map is not None:
+            raise ConfigError("<command line>", "--no-touch-map", "no --touch-map with it")
+        touch_map_tolerance = None if no_touch_map else ExecuteSettings.touch_map_tolerance_m if touch_map is None else touch_map
         settings = ExecuteSettings(plan_width=beam_width, replan_width=replan_width, replan_horizon=replan_horizon,
                                    replan_fallback_width=replan_fallback_width or None, replay_targets=replay_targets,
                                    estimator=estimator.value, replan_stance_slack_m=replan_stance_slack,
                                    replan_rise_clearance_m=replan_rise_clearance,
-                                   stuck_partner_back_dx=partner_back, touch_map_tolerance_m=touch_map)
+                                   stuck_partner_back_dx=partner_back, touch_map_tolerance_m=touch_map_tolerance)
         with progress_bars(quiet) as bars, _executor(ctx, workers, backend, ray_address) as executor:
             steps = bars.add("footsteps", total=settings.max_moves)
             result = run_execute(

@@ -138,9 +138,9 @@ def test_value_fit_is_reproduced_from_the_labels():
 
 def test_the_readmes_count_of_stuck_runs_is_the_committed_records(monkeypatch: pytest.MonkeyPatch):
     """README "What the controller withstands, plainly": scripts/stuck_runs.py on the committed robustness
-    runs (records only, nothing simulated; session 28's closed-loop runs, with the replans'
-    stance limit and the partner back-step) finds the runs out of moves stuck behind a foot: the
-    2 at `mild`, 11 of the 14 at `hard`."""
+    runs (records only, nothing simulated; session 30's closed-loop runs, with the replans'
+    stance limit, the partner back-step and the map corrected by touch) finds the runs out of
+    moves stuck behind a foot: the 2 at `mild`, 10 of the 11 at `hard`."""
     import importlib.util
     import sys
 
@@ -150,18 +150,19 @@ def test_the_readmes_count_of_stuck_runs_is_the_committed_records(monkeypatch: p
     spec.loader.exec_module(stuck_runs)
     mild, hard = (stuck_runs.count_stuck(ROOT / "results" / "robustness", level) for level in ("mild", "hard"))
     assert (len(mild.stuck), mild.out_of_moves) == (2, 2)
-    assert (len(hard.stuck), hard.out_of_moves) == (11, 14)
-    assert sum(1 for obstacle, _, _ in hard.stuck if obstacle.startswith("step")) == 2
-    assert hard.root_failures.most_common(2) == [("clearance", 367), ("on_edge", 326)]
+    assert (len(hard.stuck), hard.out_of_moves) == (10, 11)
+    assert sum(1 for obstacle, _, _ in hard.stuck if obstacle.startswith("step")) == 1
+    assert hard.root_failures.most_common(2) == [("clearance", 328), ("on_edge", 292)]
 
 
 def test_the_stance_counts_are_the_committed_records():
-    """scripts/stance_lengths.py on the committed robustness runs (records only; session 28's,
-    whose replans hold the stance to the plan's longest plus 1 cm and step a stuck foot's
-    partner back): at `hard` the longest stance went more than 1 cm past the plan's in 7 of the
-    14 runs out of moves and in 6 of the 41 climbs; at `mild` on seeds 11-20 in 2 of the 3 runs
-    out of moves and 3 of the 75 climbs. (Session 26's runs, README "What the controller
-    withstands, plainly": 5 of 22 and 3 of 37, and 1 of 6 and 1 of 71.)"""
+    """scripts/stance_lengths.py on the committed robustness runs (records only; session 30's,
+    whose replans hold the stance to the plan's longest plus 1 cm, step a stuck foot's partner
+    back and search the map corrected by touch): at `hard` the longest stance went more than 1
+    cm past the plan's in 4 of the 11 runs out of moves and in 8 of the 49 climbs; at `mild` on
+    seeds 11-20 in the 1 run out of moves and 3 of the 76 climbs. (Session 28's runs: 7 of 14
+    and 6 of 41, 2 of 3 and 3 of 75; session 26's, README "What the controller withstands,
+    plainly": 5 of 22 and 3 of 37, and 1 of 6 and 1 of 71.)"""
     import importlib.util
 
     spec = importlib.util.spec_from_file_location("stance_lengths", ROOT / "scripts" / "stance_lengths.py")
@@ -173,9 +174,9 @@ def test_the_stance_counts_are_the_committed_records():
         return {name: (sum(e > 0.01 for e in values), len(values)) for name, values in excess.items()}
 
     hard = past_1cm("robustness", "hard")
-    assert hard["out of moves"] == (7, 14) and hard["climbed"] == (6, 41)
+    assert hard["out of moves"] == (4, 11) and hard["climbed"] == (8, 49)
     later = past_1cm("robustness_seeds11_20", "mild")
-    assert later["out of moves"] == (2, 3) and later["climbed"] == (3, 75)
+    assert later["out of moves"] == (1, 1) and later["climbed"] == (3, 76)
 
 
 def closed_loop_climbs(results: str) -> dict[tuple[str, str, int], bool]:
@@ -199,3 +200,35 @@ def test_the_rise_clearances_measurement_is_the_committed_records():
     assert climbs("mild", range(1, 11)) == (78, 80)
     assert climbs("hard", range(11, 21)) == (40, 80)
     assert climbs("mild", range(11, 21)) == (71, 80)
+
+
+def test_the_touch_maps_measurement_is_the_committed_records():
+    """docs/execution_format.md, "Session 30": the suites' closed-loop runs, made with the map
+    corrected by touch (2 mm), climb `hard` 49 of 80 (seeds 1-10) and 52 of 80 (seeds 11-20),
+    `mild` 76 and 76 (the loop before it: 41, 43, 77, 75, in git at f39d356). Their corrections
+    moved a box's top to within a median 0.51 mm of the robot's (at most 3.7 mm), 350 of them in
+    243 of the 320 runs. Records only."""
+    climbs = closed_loop_climbs("robustness") | closed_loop_climbs("robustness_seeds11_20")
+
+    def count(level: str, seeds: range) -> tuple[int, int]:
+        keys = [k for k in climbs if k[1] == level and k[2] in seeds]
+        return sum(climbs[k] for k in keys), len(keys)
+
+    assert count("hard", range(1, 11)) == (49, 80) and count("hard", range(11, 21)) == (52, 80)
+    assert count("mild", range(1, 11)) == (76, 80) and count("mild", range(11, 21)) == (76, 80)
+
+    def top(box: dict) -> float:
+        return box["center"][2] + 0.5 * box["size"][2]
+
+    errors, runs_corrected = [], 0
+    for results in ("robustness", "robustness_seeds11_20"):
+        for execution in sorted((ROOT / "results" / results / "cells").glob("*__robust10/robustness/*closed_loop*/execution.json")):
+            document = read_data_file(execution)
+            assert document["settings"]["touch_map_tolerance_m"] == 0.002
+            terrain = load_terrain(ROOT / "results" / results / "terrains" / f"{document['obstacle']['name']}.yaml")
+            file_tops = {box.name: box.top for box in terrain.boxes}
+            robot_tops = {box["name"]: top(box) for box in document["robot_terrain"]["boxes"]}
+            runs_corrected += bool(document["map_corrections"])
+            errors += [c["top_offset_m"] - (robot_tops[c["box"]] - file_tops[c["box"]]) for c in document["map_corrections"]]
+    assert (len(errors), runs_corrected) == (350, 243)
+    assert np.median(np.abs(errors)) == pytest.approx(0.00051, abs=0.00001) and np.max(np.abs(errors)) < 0.0037

@@ -283,11 +283,18 @@ def test_the_stuck_partners_back_steps_are_given_on_the_command_line(course, tmp
 
 def test_the_touch_maps_tolerance_is_given_on_the_command_line(course, tmp_path: Path):
     # `--touch-map M` corrects the planner's map by touch (tests/test_touch_map.py), recorded; the
-    # flat course has no box to correct. A negative tolerance is exit 2 before a run.
-    result = execute_the_course(course, tmp_path / "run", "--touch-map", "0.002")
+    # flat course has no box to correct. `--no-touch-map` keeps the file's map (the loop before
+    # session 30), and not with --touch-map. A negative tolerance is exit 2 before a run.
+    result = execute_the_course(course, tmp_path / "run", "--touch-map", "0.003")
     assert result.exit_code in (0, 1) and "Traceback" not in result.output, result.output
     document = read_artifact(tmp_path / "run" / "execution.json", ex.EXECUTION_KIND)
-    assert document["settings"]["touch_map_tolerance_m"] == 0.002 and document["map_corrections"] == []
+    assert document["settings"]["touch_map_tolerance_m"] == 0.003 and document["map_corrections"] == []
+    result = execute_the_course(course, tmp_path / "off", "--no-touch-map")
+    assert result.exit_code in (0, 1) and "Traceback" not in result.output, result.output
+    assert read_artifact(tmp_path / "off" / "execution.json", ex.EXECUTION_KIND)["settings"]["touch_map_tolerance_m"] is None
+    both = runner.invoke(app, ["execute", "--obstacle", str(course["terrain"].path), "--noise", "none", "--seed", "0",
+                               "--workers", "1", "--touch-map", "0.002", "--no-touch-map", "-o", str(tmp_path / "other")])
+    assert both.exit_code == 2 and "--no-touch-map" in both.stderr and not (tmp_path / "other").exists()
     negative = runner.invoke(app, ["execute", "--obstacle", str(course["terrain"].path), "--noise", "none", "--seed", "0",
                                    "--workers", "1", "--touch-map", "-0.001", "-o", str(tmp_path / "other")])
     assert negative.exit_code == 2 and "--touch-map" in negative.output and not (tmp_path / "other").exists()

@@ -359,11 +359,13 @@ def test_a_closed_loop_run_runs_with_the_settings_its_inputs_record(course, tmp_
 
 
 @pytest.mark.parametrize("added", [("frame_gain", "other_feet_when_stuck"), ("replan_fallback_width",), ("replan_slip_tolerance_m",),
-                                   ("touchdown_guard",), ("progress_window",), ("stuck_partner_back_dx",)])
+                                   ("touchdown_guard",), ("progress_window",), ("stuck_partner_back_dx",),
+                                   ("touch_map_tolerance_m",)])
 def test_a_run_recorded_before_a_loop_setting_existed_is_stale(tmp_path: Path, added):
     # frame_gain and other_feet_when_stuck (session 9), replan_fallback_width (session 10),
     # replan_slip_tolerance_m (session 20), touchdown_guard (session 21), progress_window (session 23),
-    # stuck_partner_back_dx (session 28) change the runs: a record
+    # stuck_partner_back_dx (session 28), touch_map_tolerance_m (added in session 29, on by
+    # default since session 30) change the runs: a record
     # without them ran as the loop did before them
     # (`ExecuteSettings.BEFORE_FIELDS_EXISTED`) and must be run again.
     from dataclasses import asdict
@@ -380,12 +382,12 @@ def test_a_run_recorded_before_a_loop_setting_existed_is_stale(tmp_path: Path, a
     assert rb.load_run(path, current)[0] is not None
 
 
-@pytest.mark.parametrize("added", ["estimator", "replan_rise_clearance_m", "touch_map_tolerance_m"])
+@pytest.mark.parametrize("added", ["estimator", "replan_rise_clearance_m"])
 def test_a_run_recorded_before_a_setting_that_changes_nothing_by_default_is_kept(tmp_path: Path, added):
     # Before `ExecuteSettings.estimator` (session 21) the loop fed the controller the odometry
     # at every level but `none`, and the suites' robustness runs are at mild and hard: their
-    # records ran as today's default does. The opt-in rise clearance (session 27) and map
-    # corrected by touch (session 29) are off by default, as the loop was before them.
+    # records ran as today's default does. The opt-in rise clearance (session 27) is off by
+    # default, as the loop was before it.
     from dataclasses import asdict
 
     current = {"seed": 1, "execute_settings": json.loads(json.dumps(asdict(rb.EXECUTE_SETTINGS)))}

@@ -93,8 +93,9 @@ def test_the_closed_loop_replans_on_the_map_its_feet_measured(tmp_path: Path):
     assert not directory.exists()
 
 
-def test_without_the_setting_the_map_is_the_files_and_old_records_had_none():
-    assert ex.ExecuteSettings().touch_map_tolerance_m is None
+def test_the_map_is_corrected_by_2mm_by_default_and_old_records_had_no_correction():
+    # On by default since session 30; a record from before the setting ran on the file's map.
+    assert ex.ExecuteSettings().touch_map_tolerance_m == 0.002
     assert ex.ExecuteSettings.from_record({}).touch_map_tolerance_m is None
     with pytest.raises(ValueError, match="touch_map_tolerance_m"):
         ex.ExecuteSettings(touch_map_tolerance_m=-0.001)

@@ -238,7 +238,7 @@ class ExecuteSettings:
             1-20 it changed 80 of the 320 closed-loop runs: `mild` 152 of 160 climbs against
             149, `hard` 84 against 75 (session 28, docs/execution_format.md).
         touch_map_tolerance_m: correct the planner's map by touch (`touch_map.TouchedMap`; None:
-            the file's map throughout). After every reached move the estimated centre of the foot
+            the file's map throughout, the loop before session 30). After every reached move the estimated centre of the foot
             that landed, less its radius, measures the top of the box under it (at least
             `TOUCH_INSET_M` inside its top face); once the median of a box's measurements is
             farther than this from the top the map gives it, the replans (and the controller's
@@ -247,7 +247,9 @@ class ExecuteSettings:
             corrected map: a replan forced at each correction (the first footstep, as a rule)
             trades the robust plan for a width-3 search, and on the first 16 `hard` runs tried
             so (session 29) it climbed 10, as many as without the map. The record lists the
-            corrections (`map_corrections`).
+            corrections (`map_corrections`). With 2 mm, on the robustness suites' seeds 1-20:
+            `hard` 101 of 160 climbs against 84 (34 runs won, 17 lost), `mild` 152 of 160 as
+            without it (3 won, 3 lost); the default since session 30 (docs/execution_format.md).
         settle_control_steps: consecutive control steps a foot must touch within the goal
             tolerance for its move to be reached (`MoveLimits.settle_control_steps`). More
             keeps the targets building after touchdown: 5 made 3 of 4 first moves of step4cm
@@ -326,7 +328,7 @@ class ExecuteSettings:
     replan_stance_slack_m: float | None = 0.010
     replan_rise_clearance_m: float | None = None
     stuck_partner_back_dx: tuple[float, ...] = (-0.07, -0.05, -0.03)
-    touch_map_tolerance_m: float | None = None
+    touch_map_tolerance_m: float | None = 0.002
     # What a record written before a field existed ran with (`from_record`).
     BEFORE_FIELDS_EXISTED: ClassVar[dict[str, Any]] = {"frame_gain": 0.0, "other_feet_when_stuck": False,
                                                        "replan_fallback_width": None, "replan_slip_tolerance_m": None,
