@@ -186,20 +186,21 @@ def closed_loop_climbs(results: str) -> dict[tuple[str, str, int], bool]:
 
 
 def test_the_rise_clearances_measurement_is_the_committed_records():
-    """`ExecuteSettings.replan_rise_clearance_m` and docs/execution_format.md, "Session 27": the
-    closed-loop climbs of results/robustness_rise/ (20 mm, the loop of session 27) per level and
-    ten seeds. The runs they were compared with, run by run, are the suites' of that loop (in git
-    at ca33828; session 28's partner back-step changed 80 of them since). Records only."""
+    """`ExecuteSettings.replan_rise_clearance_m` and README, "Footholds closer to the foot of a
+    riser": the closed-loop climbs of results/robustness_rise/ (20 mm, with session 30's loop)
+    per level and ten seeds, made with the touch map, against the suites' runs of the same loop
+    without the setting (49, 52, 76 and 76: `test_the_touch_maps_measurement_is_the_committed_records`).
+    Records only."""
     rise = closed_loop_climbs("robustness_rise")
 
     def climbs(level: str, seeds: range) -> tuple[int, int]:
         keys = [k for k in rise if k[1] == level and k[2] in seeds]
         return sum(rise[k] for k in keys), len(keys)
 
-    assert climbs("hard", range(1, 11)) == (41, 80)
-    assert climbs("mild", range(1, 11)) == (78, 80)
-    assert climbs("hard", range(11, 21)) == (40, 80)
-    assert climbs("mild", range(11, 21)) == (71, 80)
+    assert climbs("hard", range(1, 11)) == (54, 80)
+    assert climbs("mild", range(1, 11)) == (77, 80)
+    assert climbs("hard", range(11, 21)) == (51, 80)
+    assert climbs("mild", range(11, 21)) == (77, 80)
 
 
 def test_the_touch_maps_measurement_is_the_committed_records():

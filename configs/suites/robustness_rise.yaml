@@ -7,9 +7,9 @@
 # results/robustness/ (seeds 1-10) and results/robustness_seeds11_20/ (seeds 11-20), the same
 # worlds without it. Its cells (the plans) are copies of results/robustness/'s, kept as they
 # stand, and only the runs are made; the obstacles and methods must stay robustness.yaml's
-# (tests/test_suites.py checks it). Its committed runs are of session 27's loop, before the
-# partner back-step (session 28) and the map corrected by touch (session 30), so the command
-# makes all 320 again with today's loop. Finished runs are kept, so the same command continues it:
+# (tests/test_suites.py checks it). Its committed runs are session 30's loop (the partner
+# back-step and the map corrected by touch included; remade then, 2 workers, an AMD EPYC Zen 5).
+# Finished runs are kept, so the same command continues it:
 # quadclimb bench-suite --suite configs/suites/robustness_rise.yaml --workers 2
 schema_version: 1
 kind: bench_suite
