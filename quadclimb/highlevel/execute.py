@@ -238,11 +238,12 @@ class ExecuteSettings:
             1-20 it changed 80 of the 320 closed-loop runs: `mild` 152 of 160 climbs against
             149, `hard` 84 against 75 (session 28, docs/execution_format.md).
         touch_map_tolerance_m: correct the planner's map by touch (`touch_map.TouchedMap`; None:
-            the file's map throughout, the loop before session 30). After every reached move the estimated centre of the foot
-            that landed, less its radius, measures the top of the box under it (at least
-            `TOUCH_INSET_M` inside its top face); once the median of a box's measurements is
-            farther than this from the top the map gives it, the replans (and the controller's
-            model of the terrain) use a map with that box's top moved there. The plan being
+            the file's map throughout, the loop before session 30). After every reached move
+            the estimated centre of the foot that landed, less its radius, measures the top of
+            the box under it (at least `TOUCH_INSET_M` inside its top face); once the median
+            of a box's measurements is farther than this from the top the map gives it, the
+            replans (and the controller's model of the terrain) use a map with that box's top
+            moved there. The plan being
             followed is kept, and the replans that drift or a failed move call for search the
             corrected map: a replan forced at each correction (the first footstep, as a rule)
             trades the robust plan for a width-3 search, and on the first 16 `hard` runs tried
