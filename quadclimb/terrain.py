@@ -153,8 +153,10 @@ class Terrain:
     # ---------------------------------------------------------------------------------------
     # Heights
 
-    def covering_mask(self, xy: np.ndarray) -> np.ndarray:
-        """(K, N) bool: box k's footprint (closed rectangle) covers point n. `xy` (N, 2) m."""
+    def covering_mask(self, xy: np.ndarray, inset: float = 0.0) -> np.ndarray:
+        """(K, N) bool: box k's footprint (closed rectangle) covers point n. `xy` (N, 2) m.
+        `inset` m shrinks every footprint by that much on each side (a point at least that far
+        inside it)."""
         xy = np.asarray(xy, dtype=float)
         if xy.ndim != 2 or xy.shape[1] != 2:
             raise ValueError(f"xy must have shape (N, 2), got {xy.shape}")
@@ -163,7 +165,7 @@ class Terrain:
         c, s = self._cos[:, None], self._sin[:, None]
         lx = c * dx + s * dy
         ly = c * dy - s * dx
-        return (np.abs(lx) <= self._hx_tol[:, None]) & (np.abs(ly) <= self._hy_tol[:, None])
+        return (np.abs(lx) <= self._hx_tol[:, None] - inset) & (np.abs(ly) <= self._hy_tol[:, None] - inset)
 
     def height(self, xy: np.ndarray) -> np.ndarray:
         """(N,) m: top of the highest box whose footprint covers each (N, 2) point, else 0.

@@ -712,7 +712,8 @@ class ClosedLoopRun:
         readings = [self.estimator.reading(at_rest) for _ in range(self.rest_rows(settings.recovery_rest_s))]
         self.estimator.replant(np.array(readings))
         # The planner's own world: replans start from copies of the estimated state placed here,
-        # and the controller's model of the terrain is this world's (the file's boxes).
+        # and the controller's model of the terrain is this world's (the file's boxes, or the map
+        # the feet corrected: `touch`).
         self.replan_settings = replan_planner_settings(planner_settings, settings)
         self.mdp = FootstepMDP(terrain, params, self.replan_settings)
         self.touched: TouchedMap | None = None

@@ -4,12 +4,13 @@ The closed loop replans in the planner's world, which is built from the terrain 
 world has every box a few mm off that file (`terrain_error`), and a box higher than the map is
 the commonest way a run fails at `hard`: over the robustness suites' 160 `hard` runs (seeds 1-20,
 session 28's loop), those whose first box stood more than 2 mm above the map climbed 26 of 72
-(30 fell), those within 2 mm of it 16 of 32, those more than 2 mm below it 42 of 56 (9 fell). A foot that lands on a box measures
-its top: the estimated foot, less the foot's radius. `TouchedMap` keeps those measurements per
-box and, once their median is farther than a tolerance from the top the map now gives the box,
-writes a terrain file with that box's top moved there (a box on the ground keeps its bottom on
-it, as the robot's boxes are moved: `scenarios.terrain_with_boxes_moved`). Only heights are corrected: a foot
-on the top of a box says nothing about where its rim is.
+(30 fell), those within 2 mm of it 16 of 32, those more than 2 mm below it 42 of 56 (9 fell).
+A foot that lands on a box measures its top: the estimated foot, less the foot's radius.
+`TouchedMap` keeps those measurements per box and, once their median is farther than a
+tolerance from the top the map now gives the box, writes a terrain file with that box's top
+moved there (a box on the ground keeps its bottom on it, as the robot's boxes are moved:
+`scenarios.terrain_with_boxes_moved`). Only heights are corrected: a foot on the top of a box
+says nothing about where its rim is.
 
 A measurement is taken only where the map is sure which box the foot stands on: its estimated
 position at least `inset_m` inside the top face of the highest box under it, and no farther from
@@ -58,13 +59,8 @@ class TouchedMap:
     def box_under(self, foot: np.ndarray) -> int | None:
         """Index of the highest box whose top face has `foot` (x, y) at least `inset_m` inside it."""
         t = self._file_terrain
-        best: int | None = None
-        for k in range(len(t.boxes)):
-            local = t.rotations[k].T @ (np.asarray(foot, dtype=float) - t.centers[k])
-            inside = np.all(np.abs(local[:2]) <= t.half_sizes[k, :2] - self.inset_m)
-            if inside and (best is None or t.box_top_heights[k] > t.box_top_heights[best]):
-                best = k
-        return best
+        (inside,) = np.nonzero(t.covering_mask(np.asarray(foot, dtype=float)[None, :2], self.inset_m)[:, 0])
+        return int(inside[np.argmax(t.box_top_heights[inside])]) if len(inside) else None
 
     def touch(self, foot: np.ndarray, foot_radius: float) -> int | None:
         """Take the estimated centre `foot` (3,) of a foot standing after a move as a measurement
@@ -81,8 +77,8 @@ class TouchedMap:
     def corrected(self, after_footstep: int) -> TerrainConfig | None:
         """The map with every box whose measured top left the current map's by more than the
         tolerance moved to it, written to `directory`; None when no box moved."""
-        moved = {k: float(np.median(v)) for k, v in self.touches.items()
-                 if abs(float(np.median(v)) - self.offsets.get(k, 0.0)) > self.tolerance_m}
+        medians = {k: float(np.median(v)) for k, v in self.touches.items()}
+        moved = {k: m for k, m in medians.items() if abs(m - self.offsets.get(k, 0.0)) > self.tolerance_m}
         if not moved:
             return None
         for k, offset in sorted(moved.items()):
